@@ -1,0 +1,9 @@
+#pragma once
+// Umbrella header: everything grainline offers.
+#include "grainline/core/constants.hpp"
+#include "grainline/core/error.hpp"
+#include "grainline/core/rng.hpp"
+#include "grainline/core/role.hpp"
+#include "grainline/core/vec.hpp"
+#include "grainline/neighbor/kdtree.hpp"
+#include "grainline/analysis/contact_network.hpp"

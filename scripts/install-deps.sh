@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Installs everything grainline's build, tests, examples and plots need, from Debian.
+# Run as root on Debian 12 (bookworm) or newer. Safe to run again.
+set -euo pipefail
+pkgs=(cmake g++ make libeigen3-dev libnanoflann-dev doctest-dev libcli11-dev
+      python3 python3-matplotlib python3-numpy)
+[ "${GRAINLINE_WITH_LAMMPS:-0}" = 1 ] && pkgs+=(lammps)
+[ "${GRAINLINE_WITH_FFMPEG:-0}" = 1 ] && pkgs+=(ffmpeg)
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi

@@ -1,0 +1,50 @@
+# Every tests/<area>/test_*.cpp is one doctest executable; each TEST_CASE becomes one
+# CTest test (doctest_discover_tests), so `ctest -R restitution` runs just that check.
+find_package(doctest REQUIRED)
+include(doctest)
+
+add_library(grainline_test_main OBJECT test_main.cpp)
+target_link_libraries(grainline_test_main PUBLIC doctest::doctest)
+
+file(GLOB_RECURSE grainline_test_sources CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/*/test_*.cpp)
+list(FILTER grainline_test_sources EXCLUDE REGEX "/consumer/")
+foreach(src IN LISTS grainline_test_sources)
+  file(RELATIVE_PATH rel ${CMAKE_CURRENT_SOURCE_DIR} ${src})
+  get_filename_component(dir ${rel} DIRECTORY)
+  get_filename_component(stem ${rel} NAME_WE)
+  set(target ${dir}_${stem})
+  add_executable(${target} ${src} $<TARGET_OBJECTS:grainline_test_main>)
+  target_link_libraries(${target} PRIVATE grainline::grainline grainline_warnings doctest::doctest)
+  target_compile_definitions(${target} PRIVATE
+    GRAINLINE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    GRAINLINE_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+  doctest_discover_tests(${target} TEST_PREFIX "${dir}/" WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endforeach()
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+
+# Each public header compiles on its own (no hidden include-order dependencies).
+file(GLOB_RECURSE grainline_public_headers CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/include/grainline/*.hpp)
+set(header_tus)
+foreach(h IN LISTS grainline_public_headers)
+  file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR}/include ${h})
+  string(MAKE_C_IDENTIFIER ${rel} id)
+  set(tu ${CMAKE_CURRENT_BINARY_DIR}/headers/${id}.cpp)
+  file(CONFIGURE OUTPUT ${tu} CONTENT "#include <${rel}>\n#include <${rel}>  // include guard works\n")
+  list(APPEND header_tus ${tu})
+endforeach()
+add_library(grainline_headers_alone OBJECT ${header_tus})
+target_link_libraries(grainline_headers_alone PRIVATE grainline::grainline grainline_warnings)
+# Make the header check part of `ctest`: a test that builds the object library.
+add_test(NAME headers/each_public_header_compiles_alone
+         COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target grainline_headers_alone)
+
+# The installed package works for a consumer: install to a scratch prefix, then configure
+# and build tests/consumer against it with find_package(grainline CONFIG REQUIRED).
+add_test(NAME consumer/find_package_against_install
+         COMMAND ${CMAKE_COMMAND}
+           -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
+           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
+           -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
+set_tests_properties(consumer/find_package_against_install PROPERTIES TIMEOUT 600)
