@@ -34,6 +34,10 @@ struct NetworkContact {
 
   bool with_plane() const { return b < 0; }
   int plane_index() const { return -1 - b; }
+  /// Total contact force on a (the repulsive normal part acts along -normal).
+  Vec<D> force_on_a() const { return -fn * normal + ft; }
+  /// Total contact force on b (Newton's third law).
+  Vec<D> force_on_b() const { return fn * normal - ft; }
   static constexpr std::int32_t plane_code(int k) { return -1 - k; }
 };
 
