@@ -1,0 +1,68 @@
+#pragma once
+// Time integrators as steppers with two halves around the force evaluation (the HOOMD /
+// LAMMPS fix split): initial_integrate before forces, final_integrate after. The
+// simulation loop calls only these two and does not know which stepper it runs.
+#include <concepts>
+
+#include "grainline/particles/particle_set.hpp"
+
+namespace grainline::integrate {
+
+template <class S, int D>
+concept Stepper = requires(S s, ParticleSet<D>& p, double dt) {
+  { s.initial_integrate(p, dt) };
+  { s.final_integrate(p, dt) };
+  { S::name } -> std::convertible_to<const char*>;
+  { S::order } -> std::convertible_to<int>;
+};
+
+/// Velocity Verlet as LAMMPS `fix nve/sphere`: half kick, drift, half kick; the forces of
+/// step n+1 see x(n+1) and the half-step velocities v(n+1/2), w(n+1/2) (SPEC §3a).
+/// Second order for conservative forces.
+struct VelocityVerlet {
+  static constexpr const char* name = "velocity-verlet";
+  static constexpr int order = 2;
+
+  template <int D>
+  void initial_integrate(ParticleSet<D>& p, double dt) const {
+    const double h = 0.5 * dt;
+    const std::size_t n = p.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      p.v[i] += (h * p.inv_mass[i]) * p.f[i];
+      p.x[i] += dt * p.v[i];
+      p.w[i] += (h * p.inv_inertia[i]) * p.torque[i];
+    }
+  }
+  template <int D>
+  void final_integrate(ParticleSet<D>& p, double dt) const {
+    const double h = 0.5 * dt;
+    const std::size_t n = p.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      p.v[i] += (h * p.inv_mass[i]) * p.f[i];
+      p.w[i] += (h * p.inv_inertia[i]) * p.torque[i];
+    }
+  }
+};
+
+/// Symplectic (semi-implicit) Euler: x(n+1) = x(n) + dt v(n), then
+/// v(n+1) = v(n) + dt F(x(n+1), v(n))/m. First order; same cost per step as Verlet.
+struct SymplecticEuler {
+  static constexpr const char* name = "symplectic-euler";
+  static constexpr int order = 1;
+
+  template <int D>
+  void initial_integrate(ParticleSet<D>& p, double dt) const {
+    const std::size_t n = p.size();
+    for (std::size_t i = 0; i < n; ++i) p.x[i] += dt * p.v[i];
+  }
+  template <int D>
+  void final_integrate(ParticleSet<D>& p, double dt) const {
+    const std::size_t n = p.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      p.v[i] += (dt * p.inv_mass[i]) * p.f[i];
+      p.w[i] += (dt * p.inv_inertia[i]) * p.torque[i];
+    }
+  }
+};
+
+}  // namespace grainline::integrate

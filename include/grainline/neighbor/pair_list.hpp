@@ -1,0 +1,84 @@
+#pragma once
+// Candidate contact pairs within the interaction range plus a skin, as rows (CSR): row i
+// lists partners j > i in increasing order. The same sorted rows come out of every search
+// method, so the simulation does not depend on which search built them.
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "grainline/boundary/domain.hpp"
+#include "grainline/core/vec.hpp"
+
+namespace grainline::neighbor {
+
+/// Periodic images: a pair stores a small code c; the image of j nearest to i is
+/// x_j + shift(c). Code digits in base 3 per axis: 0 -> 0, 1 -> +L, 2 -> -L.
+template <int D>
+struct ImageShifts {
+  static constexpr int count = D == 2 ? 9 : 27;
+  std::array<Vec<D>, count> shift{};
+
+  explicit ImageShifts(const Domain<D>& dom = {}) {
+    for (int c = 0; c < count; ++c) {
+      int code = c;
+      Vec<D> s = Vec<D>::Zero();
+      for (int k = 0; k < D; ++k) {
+        const int digit = code % 3;
+        code /= 3;
+        const double L = dom.periodic(k) ? dom.length(k) : 0.0;
+        s[k] = digit == 1 ? L : (digit == 2 ? -L : 0.0);
+      }
+      shift[c] = s;
+    }
+  }
+  static int digit_code(int axis, int offset) {  // offset in {-1, 0, +1}
+    int p = 1;
+    for (int k = 0; k < axis; ++k) p *= 3;
+    return p * (offset == 1 ? 1 : (offset == -1 ? 2 : 0));
+  }
+};
+
+struct PairRows {
+  std::vector<std::uint32_t> row{0};  // row[i] .. row[i+1]: pairs of particle i
+  std::vector<std::uint32_t> partner;
+  std::vector<std::uint8_t> image;    // periodic image code per pair (empty if none)
+
+  std::size_t pair_count() const { return partner.size(); }
+  void clear(std::size_t n) {
+    row.assign(1, 0);
+    row.reserve(n + 1);
+    partner.clear();
+    image.clear();
+  }
+};
+
+/// What a search needs to know: where the particles are, how far they reach, which
+/// pairs to leave out (two fixed particles never interact), and the domain.
+template <int D>
+struct SearchInput {
+  const std::vector<Vec<D>>* x;
+  const std::vector<double>* radius;
+  const std::vector<double>* inv_mass;  // 0 = fixed
+  double skin;
+  const Domain<D>* domain;
+};
+
+namespace detail {
+// Insertion sort of one short row by partner index (rows hold ~10 entries).
+inline void sort_row(std::uint32_t* j, std::uint8_t* img, std::size_t n) {
+  for (std::size_t a = 1; a < n; ++a) {
+    const std::uint32_t kj = j[a];
+    const std::uint8_t ki = img ? img[a] : 0;
+    std::size_t b = a;
+    while (b > 0 && j[b - 1] > kj) {
+      j[b] = j[b - 1];
+      if (img) img[b] = img[b - 1];
+      --b;
+    }
+    j[b] = kj;
+    if (img) img[b] = ki;
+  }
+}
+}  // namespace detail
+
+}  // namespace grainline::neighbor

@@ -1,0 +1,1051 @@
+#pragma once
+// The DEM step loop: gravity, contact forces (pairs and walls through one kernel),
+// integration, neighbour rebuilds with contact history carried over, observers, the
+// stability guard, energy accounting and checkpoints.
+//
+// One step, in the order of LAMMPS `run` with `fix nve/sphere` (SPEC §3a):
+//   initial_integrate  (v += dt/2 f/m, x += dt v, w += dt/2 T/I for velocity Verlet)
+//   rebuild neighbours if a particle moved more than half the skin (removing leavers)
+//   forces             (gravity, pairs, walls; histories updated)
+//   final_integrate    (v += dt/2 f/m, w += dt/2 T/I)
+//   guard checks, observers
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <ostream>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "grainline/analysis/contact_network.hpp"
+#include "grainline/boundary/domain.hpp"
+#include "grainline/boundary/plane_wall.hpp"
+#include "grainline/contact/spring_dashpot.hpp"
+#include "grainline/core/constants.hpp"
+#include "grainline/core/error.hpp"
+#include "grainline/core/rng.hpp"
+#include "grainline/integrate/steppers.hpp"
+#include "grainline/io/binary.hpp"
+#include "grainline/neighbor/cell_list.hpp"
+#include "grainline/neighbor/kdtree_search.hpp"
+#include "grainline/particles/particle_set.hpp"
+
+namespace grainline {
+
+enum class NeighborMethod : std::uint8_t { cell_list, kd_tree };
+
+inline const char* to_string(NeighborMethod m) {
+  return m == NeighborMethod::cell_list ? "cell-list" : "kd-tree";
+}
+
+/// Settings of a simulation. Every default is the paper's or LAMMPS's unless noted.
+template <int D>
+struct SimulationOptions {
+  Vec<D> gravity = -k_standard_gravity * up<D>();
+  double skin = 0.1 * k_paper_diameter;  // Verlet skin, m (LAMMPS `neighbor 0.1 d_p bin`)
+  NeighborMethod neighbor = NeighborMethod::cell_list;
+  Domain<D> domain{};
+  double density = k_paper_density;      // kg/m^3, for add_particle without a mass
+  Shape2D shape2d = Shape2D::sphere;     // the paper's spheres in a plane
+  /// Spatial sort of particles (by cell) every this many neighbour rebuilds; 0 = never.
+  std::uint32_t sort_every_rebuilds = 50;
+
+  // Stability guard.
+  /// Refuse dt above this fraction of the one-contact stability limit 2/omega.
+  double max_dt_fraction_of_limit = 1.0;
+  /// Impact speed used to size the Hertz stiffness in the dt check, m/s.
+  double hertz_impact_speed = 5.0;
+  /// A run stops with an error if an overlap exceeds this fraction of the smaller radius.
+  double max_overlap_fraction = 0.5;
+  /// Check the mechanical energy every this many steps (0 = never) ...
+  std::uint64_t energy_check_every = 1000;
+  /// ... and fail if it grew by more than this fraction of its natural scale.
+  double energy_growth_tolerance = 0.25;
+  /// New particles may not overlap anything by more than this fraction of their radius.
+  double insertion_overlap_tolerance = 1e-9;
+  bool check_insertion_overlap = true;
+
+  /// Keep an energy ledger (dashpot and friction dissipation); costs a few flops per contact.
+  bool track_energy = false;
+};
+
+/// Energy of the system now, and what the ledger says was dissipated (J).
+struct EnergyReport {
+  double kinetic_translational = 0;
+  double kinetic_rotational = 0;
+  double potential = 0;        // -sum m g.x over mobile particles (reference: x = 0)
+  double elastic = 0;          // springs of all contacts
+  double dissipated_normal = 0;      // ledger: normal dashpots (0 if not tracked)
+  double dissipated_tangential = 0;  // ledger: tangential dashpots and sliders
+  double mechanical() const { return kinetic_translational + kinetic_rotational + potential + elastic; }
+  double kinetic() const { return kinetic_translational + kinetic_rotational; }
+  double total_with_dissipation() const { return mechanical() + dissipated_normal + dissipated_tangential; }
+};
+
+/// Counts of particles that left the domain, by role (never silently lost).
+struct RemovedCount {
+  std::uint64_t total = 0;
+  double mass = 0;
+};
+
+template <int D, class Law = contact::HookeHistory, class Stepper = integrate::VelocityVerlet>
+class Simulation {
+  static_assert(D == 2 || D == 3, "grainline simulates 2D and 3D packings");
+  static_assert(integrate::Stepper<Stepper, D>, "Stepper must model grainline::integrate::Stepper");
+
+ public:
+  using State = typename Law::template State<D>;
+  using Options = SimulationOptions<D>;
+  using Observer = std::function<void(const Simulation&)>;
+  static constexpr bool k_has_state = !std::is_empty_v<State>;
+  static constexpr int dim = D;
+
+  Simulation(const Law& law, double dt, const Options& opt = {}) : law_(law), opt_(opt) {
+    require(std::isfinite(dt) && dt > 0, "time step dt = ", dt, " s must be finite and > 0");
+    require(std::isfinite(opt.skin) && opt.skin >= 0, "skin ", opt.skin, " must be >= 0");
+    require(all_finite<D>(opt.gravity), "gravity must be finite");
+    require(opt.density > 0 && std::isfinite(opt.density), "density ", opt.density, " must be > 0");
+    require(opt.max_overlap_fraction > 0, "max_overlap_fraction must be > 0");
+    opt_.domain.validate();
+    dt_ = dt;
+  }
+
+  // ---------------------------------------------------------------- setting up
+
+  /// Adds a particle of the given radius; its mass comes from the options' density and
+  /// shape convention. Base and wall particles are fixed. Returns its index (indices
+  /// change when particles are sorted or removed; ids never do).
+  std::size_t add_particle(const Vec<D>& x, double radius, Role role = Role::bulk,
+                           const Vec<D>& v = Vec<D>::Zero()) {
+    require(std::isfinite(radius) && radius > 0, "add_particle: radius ", radius,
+            " must be finite and > 0");
+    return add_particle_with_mass(x, radius, default_mass(radius), role, v);
+  }
+
+  std::size_t add_particle_with_mass(const Vec<D>& x, double radius, double mass, Role role,
+                                     const Vec<D>& v = Vec<D>::Zero()) {
+    if (!has_fresh_) {
+      has_fresh_ = true;
+      first_fresh_id_ = next_id_;
+    }
+    Vec<D> xw = x;
+    opt_.domain.wrap(xw);
+    const std::size_t i =
+        p_.add(xw, radius, mass, role, next_id_++, time_, v, ParticleSet<D>::inertia_factor(opt_.shape2d));
+    // A new particle has no contact (it may not overlap): its force is its weight, so the
+    // next half kick is right without re-evaluating every force.
+    if (!p_.is_fixed(i)) p_.f[i] = mass * opt_.gravity;
+    for (auto& ws : wall_state_) ws.push_back(State{});
+    dt_checked_ = false;
+    need_rebuild_ = true;
+    if (!p_.is_fixed(i)) energy_ref_ += particle_energy(i);
+    return i;
+  }
+
+  /// Mass the simulation gives a particle of this radius.
+  double default_mass(double radius) const {
+    if (D == 2 && opt_.shape2d == Shape2D::disc) return opt_.density * k_pi * radius * radius * (2 * radius);
+    return sphere_mass(radius, opt_.density);
+  }
+
+  void add_wall(const PlaneWall<D>& w) {
+    w.validate();
+    walls_.push_back(w);
+    wall_law_.emplace_back(w.params);
+    wall_state_.emplace_back(p_.size(), State{});
+    dt_checked_ = false;
+    forces_current_ = false;
+  }
+
+  /// Removes every mobile or fixed particle for which pred(particles, index) is true
+  /// (e.g. opening a hopper gate). Returns how many were removed.
+  template <class Pred>
+  std::size_t remove_particles_if(Pred pred) {
+    std::vector<std::uint32_t> keep;
+    keep.reserve(p_.size());
+    for (std::size_t i = 0; i < p_.size(); ++i)
+      if (!pred(std::as_const(p_), i)) keep.push_back(static_cast<std::uint32_t>(i));
+    const std::size_t removed = p_.size() - keep.size();
+    if (removed == 0) return 0;
+    for (std::size_t i = 0; i < p_.size(); ++i)
+      if (pred(std::as_const(p_), i) && !p_.is_fixed(i)) energy_ref_ -= particle_energy(i);
+    apply_reorder(keep);
+    forces_current_ = false;
+    return removed;
+  }
+
+  // ---------------------------------------------------------------- running
+
+  /// Advances `steps` steps.
+  void run(std::uint64_t steps) {
+    setup();
+    for (std::uint64_t s = 0; s < steps; ++s) step_once();
+  }
+
+  /// Advances until stop(*this) is true (checked every `check_every` steps) or max_steps
+  /// were done. Returns true if the condition ended the run.
+  template <class Pred>
+  bool run_until(Pred stop, std::uint64_t max_steps, std::uint64_t check_every = 1) {
+    setup();
+    check_every = std::max<std::uint64_t>(1, check_every);
+    for (std::uint64_t s = 0; s < max_steps; ++s) {
+      step_once();
+      if ((s + 1) % check_every == 0 && stop(std::as_const(*this))) return true;
+    }
+    return false;
+  }
+
+  /// Calls f(*this) after every `every` steps (counted on the global step number).
+  void add_observer(std::uint64_t every, Observer f) {
+    require(every > 0, "observer interval must be > 0 steps");
+    observers_.push_back({every, std::move(f)});
+  }
+
+  /// Throws grainline::Error if dt is above the stable limit of the stiffest contact the
+  /// current particles can make; the message gives dt / t_coll and the limit.
+  void check_time_step() const {
+    double m_min = std::numeric_limits<double>::infinity(), r_min = m_min;
+    bool any_fixed = false;
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+      if (p_.is_fixed(i)) {
+        any_fixed = true;
+        continue;
+      }
+      m_min = std::min(m_min, p_.mass[i]);
+      r_min = std::min(r_min, p_.radius[i]);
+    }
+    if (!std::isfinite(m_min)) return;  // nothing moves
+    // Two of the lightest particles make the lightest pair (m_eff = m/2); a fixed partner
+    // or a wall gives m_eff = m. Check both pairings against the laws that apply.
+    auto check = [&](const Law& law, double m_eff, double r_eff, const char* what) {
+      const double k = law.stiffness(m_eff, r_eff, opt_.hertz_impact_speed);
+      const double limit = contact::verlet_critical_dt(k, m_eff) * opt_.max_dt_fraction_of_limit;
+      if (dt_ > limit) {
+        const double tc = law.collision_time(m_eff, r_eff, opt_.hertz_impact_speed);
+        fail("unstable time step: dt = ", dt_, " s is ", dt_ / tc, " t_coll (t_coll = ", tc,
+             " s for ", what, "), above the stability limit ", limit, " s = ", limit / tc,
+             " t_coll of ", Stepper::name, ". Use dt <= t_coll/50 = ", tc / 50,
+             " s (the paper's choice).");
+      }
+    };
+    check(law_, 0.5 * m_min, 0.5 * r_min, "two of the lightest particles");
+    if (any_fixed) check(law_, m_min, 0.5 * r_min, "the lightest particle on a fixed one");
+    for (std::size_t k = 0; k < walls_.size(); ++k) check(wall_law_[k], m_min, r_min, "a wall contact");
+  }
+
+  // ---------------------------------------------------------------- state
+
+  const ParticleSet<D>& particles() const { return p_; }
+  /// Mutable access for setting velocities etc. Do not add or remove particles here: use
+  /// add_particle / remove_particles_if, which keep contact histories consistent.
+  ParticleSet<D>& particles_mut() {
+    forces_current_ = false;
+    return p_;
+  }
+  const Law& law() const { return law_; }
+  const Options& options() const { return opt_; }
+  const std::vector<PlaneWall<D>>& walls() const { return walls_; }
+  double dt() const { return dt_; }
+  double time() const { return time_; }
+  std::uint64_t step() const { return step_; }
+  std::uint64_t rebuild_count() const { return rebuilds_; }
+  const RemovedCount& removed() const { return removed_; }
+  std::uint64_t next_id() const { return next_id_; }
+  /// Contacts (overlapping pairs and wall contacts) at the last force evaluation.
+  std::size_t contact_count() const { return contacts_; }
+  std::size_t pair_list_size() const { return pairs_.pair_count(); }
+  std::size_t mobile_count() const {
+    std::size_t n = 0;
+    for (auto im : p_.inv_mass) n += im != 0.0;
+    return n;
+  }
+
+  double kinetic_energy() const { return p_.kinetic_energy(); }
+
+  EnergyReport energy() const {
+    EnergyReport e;
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+      if (p_.is_fixed(i)) continue;
+      e.kinetic_translational += 0.5 * p_.mass[i] * p_.v[i].squaredNorm();
+      e.kinetic_rotational += 0.5 * DimTraits<D>::spin_norm2(p_.w[i]) / p_.inv_inertia[i];
+      e.potential -= p_.mass[i] * opt_.gravity.dot(p_.x[i]);
+    }
+    e.elastic = elastic_energy();
+    e.dissipated_normal = ledger_.normal_dashpot;
+    e.dissipated_tangential = ledger_.tangential;
+    return e;
+  }
+
+  /// The packing as a contact network (SPEC §6): particles, and every contact with its
+  /// normal force (elastic + dashpot) and tangential force evaluated now (histories are
+  /// not advanced).
+  analysis::ContactNetwork<D> network() const {
+    analysis::ContactNetwork<D> net;
+    const std::size_t n = p_.size();
+    net.position = p_.x;
+    net.radius = p_.radius;
+    net.role = p_.role;
+    net.order = p_.id;
+    net.weight.resize(n);
+    const double g = opt_.gravity.norm();
+    for (std::size_t i = 0; i < n; ++i) net.weight[i] = p_.mass[i] * g;
+    net.gravity_direction = g > 0 ? Vec<D>(opt_.gravity / g) : Vec<D>(-up<D>());
+    for (const auto& w : walls_)
+      net.planes.push_back({w.point, w.normal, w.params.mu, w.role});
+    for_each_contact([&](std::uint32_t i, std::int32_t j, const contact::ContactKinematics<D>& k,
+                         const contact::ContactForce<D>& f) {
+      analysis::NetworkContact<D> c;
+      c.a = static_cast<std::int32_t>(i);
+      c.b = j;
+      c.normal = -k.n;  // the network's normal points from a towards its partner
+      c.overlap = k.overlap;
+      c.fn = f.fn;
+      c.ft = f.ft;
+      net.contacts.push_back(c);
+    });
+    return net;
+  }
+
+  /// Calls f(i, j, kinematics, force) for every contact now; j >= 0 a particle, j < 0 the
+  /// plane -1-j. The force is that on i, evaluated from the stored history without
+  /// advancing it.
+  template <class F>
+  void for_each_contact(F&& f) const {
+    const ImageShiftsT shifts(opt_.domain);
+    const bool periodic = opt_.domain.any_periodic();
+    for (std::uint32_t i = 0; i < p_.size(); ++i) {
+      for (std::uint32_t q = pairs_.row[i]; q < pairs_.row[i + 1]; ++q) {
+        const std::uint32_t j = pairs_.partner[q];
+        const Vec<D> xj = periodic ? Vec<D>(p_.x[j] + shifts.shift[pairs_.image[q]]) : p_.x[j];
+        contact::ContactKinematics<D> k;
+        if (!pair_kinematics(i, j, xj, k)) continue;
+        State s = state_at(q);
+        f(i, static_cast<std::int32_t>(j), k, law_.template evaluate<D>(k, s, 0.0));
+      }
+    }
+    for (std::size_t w = 0; w < walls_.size(); ++w) {
+      for (std::uint32_t i = 0; i < p_.size(); ++i) {
+        if (p_.is_fixed(i)) continue;
+        contact::ContactKinematics<D> k;
+        if (!wall_kinematics(w, i, k)) continue;
+        State s = wall_state_[w][i];
+        f(i, analysis::NetworkContact<D>::plane_code(static_cast<int>(w)), k,
+          wall_law_[w].template evaluate<D>(k, s, 0.0));
+      }
+    }
+  }
+
+  // ---------------------------------------------------------------- checkpoints
+
+  /// Writes the whole state (particles, contact histories, neighbour list, RNG, counters,
+  /// step) so that load() + run gives the same bits as the uninterrupted run. `extra` is
+  /// an opaque blob for the caller's own state (a deposition protocol's progress).
+  void save_checkpoint(const std::string& path, const std::vector<unsigned char>& extra = {}) const {
+    io::BinaryWriter w;
+    w.put(std::string(Law::name()));
+    w.put(std::string(Stepper::name));
+    w.put<std::int32_t>(D);
+    put_params(w, law_.params());
+    w.put(dt_);
+    w.put<D>(opt_.gravity);
+    w.put(opt_.skin);
+    w.put(opt_.neighbor);
+    w.put<D>(opt_.domain.lo);
+    w.put<D>(opt_.domain.hi);
+    for (int k = 0; k < D; ++k) w.put(opt_.domain.bound[k]);
+    w.put(opt_.density);
+    w.put(opt_.shape2d);
+    w.put(opt_.sort_every_rebuilds);
+    w.put(opt_.track_energy);
+    // counters
+    w.put(step_);
+    w.put(time_);
+    w.put(next_id_);
+    w.put(rebuilds_);
+    w.put(removed_.total);
+    w.put(removed_.mass);
+    w.put(energy_ref_);
+    w.put(energy_checked_);
+    w.put(ledger_.normal_dashpot);
+    w.put(ledger_.tangential);
+    w.put(has_fresh_);
+    w.put(first_fresh_id_);
+    for (auto s : rng_.state()) w.put(s);
+    // walls
+    w.put<std::uint64_t>(walls_.size());
+    for (const auto& wl : walls_) {
+      w.put<D>(wl.point);
+      w.put<D>(wl.normal);
+      put_params(w, wl.params);
+      w.put(wl.role);
+    }
+    // particles
+    auto vecs = [](io::BinaryWriter& b, const Vec<D>& v) { b.put<D>(v); };
+    auto spin = [](io::BinaryWriter& b, const Spin<D>& s) { put_spin(b, s); };
+    w.put_vector(p_.x, vecs);
+    w.put_vector(p_.v, vecs);
+    w.put_vector(p_.w, spin);
+    w.put_vector(p_.f, vecs);
+    w.put_vector(p_.torque, spin);
+    w.put_vector(p_.radius);
+    w.put_vector(p_.mass);
+    w.put_vector(p_.inv_mass);
+    w.put_vector(p_.inv_inertia);
+    w.put_vector(p_.role);
+    w.put_vector(p_.id);
+    w.put_vector(p_.insert_time);
+    // neighbour list and histories
+    w.put(built_);
+    w.put(need_rebuild_);
+    w.put(forces_current_);
+    w.put(rebuilds_since_sort_);
+    w.put_vector(x_build_, vecs);
+    w.put_vector(pairs_.row);
+    w.put_vector(pairs_.partner);
+    w.put_vector(pairs_.image);
+    auto st = [](io::BinaryWriter& b, const State& s) { put_state(b, s); };
+    w.put_vector(state_, st);
+    for (const auto& ws : wall_state_) w.put_vector(ws, st);
+    w.put(extra.size());
+    w.raw(extra.data(), extra.size());
+    w.save(path, k_magic, k_format_version);
+  }
+
+  /// Restores a simulation saved by save_checkpoint. The law type, stepper and dimension
+  /// must match the file (the error says which does not). Observers are not saved: add
+  /// them again. `extra` receives the caller's blob.
+  static Simulation load_checkpoint(const std::string& path, std::vector<unsigned char>* extra = nullptr,
+                                    Options options = {}) {
+    auto r = io::BinaryReader::load(path, k_magic, k_format_version);
+    const auto law_name = r.get_string();
+    const auto stepper_name = r.get_string();
+    const auto dim = r.get<std::int32_t>();
+    require(law_name == Law::name(), "checkpoint '", path, "' was written with contact law '",
+            law_name, "', this program uses '", Law::name(), "'");
+    require(stepper_name == Stepper::name, "checkpoint '", path, "' was written with integrator '",
+            stepper_name, "', this program uses '", Stepper::name, "'");
+    require(dim == D, "checkpoint '", path, "' holds a ", dim, "D simulation, this program is ", D, "D");
+    const auto params = get_params(r);
+    const double dt = r.get<double>();
+    options.gravity = r.get_vec<D>();
+    options.skin = r.get<double>();
+    options.neighbor = r.get<NeighborMethod>();
+    options.domain.lo = r.get_vec<D>();
+    options.domain.hi = r.get_vec<D>();
+    for (int k = 0; k < D; ++k) options.domain.bound[k] = r.get<Bound>();
+    options.density = r.get<double>();
+    options.shape2d = r.get<Shape2D>();
+    options.sort_every_rebuilds = r.get<std::uint32_t>();
+    options.track_energy = r.get<bool>();
+    Simulation s(Law(params), dt, options);
+    s.step_ = r.get<std::uint64_t>();
+    s.time_ = r.get<double>();
+    s.next_id_ = r.get<std::uint64_t>();
+    s.rebuilds_ = r.get<std::uint64_t>();
+    s.removed_.total = r.get<std::uint64_t>();
+    s.removed_.mass = r.get<double>();
+    s.energy_ref_ = r.get<double>();
+    s.energy_checked_ = r.get<bool>();
+    s.ledger_.normal_dashpot = r.get<double>();
+    s.ledger_.tangential = r.get<double>();
+    s.has_fresh_ = r.get<bool>();
+    s.first_fresh_id_ = r.get<std::uint64_t>();
+    Rng::State rs;
+    for (auto& x : rs) x = r.get<std::uint64_t>();
+    s.rng_.set_state(rs);
+    const auto nwalls = r.get<std::uint64_t>();
+    require(nwalls < 1000000, "checkpoint '", path, "': implausible wall count ", nwalls);
+    for (std::uint64_t k = 0; k < nwalls; ++k) {
+      PlaneWall<D> wl;
+      wl.point = r.get_vec<D>();
+      wl.normal = r.get_vec<D>();
+      wl.params = get_params(r);
+      wl.role = r.get<Role>();
+      s.walls_.push_back(wl);
+      s.wall_law_.emplace_back(wl.params);
+    }
+    auto vecs = [](io::BinaryReader& b) { return b.get_vec<D>(); };
+    auto spin = [](io::BinaryReader& b) { return get_spin(b); };
+    const std::size_t vb = D * sizeof(double);
+    s.p_.x = r.get_vector<Vec<D>>(vecs, vb);
+    s.p_.v = r.get_vector<Vec<D>>(vecs, vb);
+    s.p_.w = r.get_vector<Spin<D>>(spin, sizeof(double));
+    s.p_.f = r.get_vector<Vec<D>>(vecs, vb);
+    s.p_.torque = r.get_vector<Spin<D>>(spin, sizeof(double));
+    s.p_.radius = r.get_vector<double>();
+    s.p_.mass = r.get_vector<double>();
+    s.p_.inv_mass = r.get_vector<double>();
+    s.p_.inv_inertia = r.get_vector<double>();
+    s.p_.role = r.get_vector<Role>();
+    s.p_.id = r.get_vector<std::uint64_t>();
+    s.p_.insert_time = r.get_vector<double>();
+    const std::size_t n = s.p_.x.size();
+    require(s.p_.v.size() == n && s.p_.w.size() == n && s.p_.f.size() == n && s.p_.torque.size() == n &&
+                s.p_.radius.size() == n && s.p_.mass.size() == n && s.p_.inv_mass.size() == n &&
+                s.p_.inv_inertia.size() == n && s.p_.role.size() == n && s.p_.id.size() == n &&
+                s.p_.insert_time.size() == n,
+            "checkpoint '", path, "' is inconsistent: particle arrays differ in length");
+    s.built_ = r.get<bool>();
+    s.need_rebuild_ = r.get<bool>();
+    s.forces_current_ = r.get<bool>();
+    s.rebuilds_since_sort_ = r.get<std::uint32_t>();
+    s.x_build_ = r.get_vector<Vec<D>>(vecs, vb);
+    s.pairs_.row = r.get_vector<std::uint32_t>();
+    s.pairs_.partner = r.get_vector<std::uint32_t>();
+    s.pairs_.image = r.get_vector<std::uint8_t>();
+    auto st = [](io::BinaryReader& b) { return get_state(b); };
+    s.state_ = r.get_vector<State>(st, 0);
+    for (std::uint64_t k = 0; k < nwalls; ++k) s.wall_state_.push_back(r.get_vector<State>(st, 0));
+    const auto nextra = r.get<std::size_t>();
+    std::vector<unsigned char> blob(std::min<std::size_t>(nextra, 1u << 30));
+    require(blob.size() == nextra, "checkpoint '", path, "': implausible extra block size");
+    r.raw(blob.data(), blob.size());
+    require(r.at_end(), "checkpoint '", path, "' has unread data at the end");
+    if (s.built_) {
+      require(s.pairs_.row.size() == n + 1 && s.pairs_.row.back() == s.pairs_.partner.size() &&
+                  (!k_has_state || s.state_.size() == s.pairs_.partner.size()) &&
+                  (s.pairs_.image.empty() || s.pairs_.image.size() == s.pairs_.partner.size()) &&
+                  s.x_build_.size() == n,
+              "checkpoint '", path, "' is inconsistent: neighbour list does not match the particles");
+      for (auto j : s.pairs_.partner)
+        require(j < n, "checkpoint '", path, "' is inconsistent: pair partner out of range");
+    }
+    for (const auto& ws : s.wall_state_)
+      require(ws.size() == n, "checkpoint '", path, "' is inconsistent: wall history size");
+    if (extra) *extra = std::move(blob);
+    return s;
+  }
+
+  /// The simulation's random stream (deposition draws from it; it is checkpointed).
+  Rng& rng() { return rng_; }
+
+ private:
+  using ImageShiftsT = neighbor::ImageShifts<D>;
+  static constexpr const char* k_magic = "GRAINLINE-CHECKPOINT";
+  static constexpr std::uint32_t k_format_version = 1;
+
+  struct ObserverEntry {
+    std::uint64_t every;
+    Observer f;
+  };
+
+  // ---- serialisation helpers
+  static void put_params(io::BinaryWriter& w, const contact::ContactParams& p) {
+    w.put(p.kn); w.put(p.kt); w.put(p.gamma_n); w.put(p.gamma_t); w.put(p.mu);
+    w.put(p.restitution); w.put(p.gamma_t_ratio);
+  }
+  static contact::ContactParams get_params(io::BinaryReader& r) {
+    contact::ContactParams p;
+    p.kn = r.get<double>(); p.kt = r.get<double>(); p.gamma_n = r.get<double>();
+    p.gamma_t = r.get<double>(); p.mu = r.get<double>(); p.restitution = r.get<double>();
+    p.gamma_t_ratio = r.get<double>();
+    return p;
+  }
+  static void put_spin(io::BinaryWriter& w, const Spin<D>& s) {
+    if constexpr (D == 2) w.put(s); else w.put<3>(s);
+  }
+  static Spin<D> get_spin(io::BinaryReader& r) {
+    if constexpr (D == 2) return r.get<double>(); else return r.get_vec<3>();
+  }
+  static void put_state(io::BinaryWriter& w, const State& s) {
+    if constexpr (k_has_state) w.put<D>(s.xi);
+    else { (void)w; (void)s; }
+  }
+  static State get_state(io::BinaryReader& r) {
+    State s{};
+    if constexpr (k_has_state) s.xi = r.get_vec<D>();
+    else (void)r;
+    return s;
+  }
+
+  // ---- energy
+  double particle_energy(std::size_t i) const {
+    return 0.5 * p_.mass[i] * p_.v[i].squaredNorm() - p_.mass[i] * opt_.gravity.dot(p_.x[i]);
+  }
+
+  double elastic_energy() const {
+    double u = 0;
+    const ImageShiftsT shifts(opt_.domain);
+    const bool periodic = opt_.domain.any_periodic();
+    const std::uint32_t npairs_rows = built_ ? static_cast<std::uint32_t>(p_.size()) : 0;
+    for (std::uint32_t i = 0; i < npairs_rows; ++i)
+      for (std::uint32_t q = pairs_.row[i]; q < pairs_.row[i + 1]; ++q) {
+        const std::uint32_t j = pairs_.partner[q];
+        const Vec<D> xj = periodic ? Vec<D>(p_.x[j] + shifts.shift[pairs_.image[q]]) : p_.x[j];
+        const double rs = p_.radius[i] + p_.radius[j];
+        const double r = (p_.x[i] - xj).norm();
+        if (r >= rs) continue;
+        u += law_.template elastic_energy<D>(rs - r, p_.radius[i] * p_.radius[j] / rs, state_at(q));
+      }
+    for (std::size_t w = 0; w < walls_.size(); ++w)
+      for (std::uint32_t i = 0; i < p_.size(); ++i) {
+        if (p_.is_fixed(i)) continue;
+        const double d = walls_[w].distance(p_.x[i]);
+        if (d < p_.radius[i])
+          u += wall_law_[w].template elastic_energy<D>(p_.radius[i] - d, p_.radius[i], wall_state_[w][i]);
+      }
+    return u;
+  }
+
+  State state_at(std::uint32_t q) const {
+    if constexpr (k_has_state) return state_[q];
+    else { (void)q; return State{}; }
+  }
+
+  // ---- contact geometry shared by forces, network and energy
+  bool pair_kinematics(std::uint32_t i, std::uint32_t j, const Vec<D>& xj,
+                       contact::ContactKinematics<D>& k) const {
+    const Vec<D> dx = p_.x[i] - xj;
+    const double rs = p_.radius[i] + p_.radius[j];
+    const double rsq = dx.squaredNorm();
+    if (rsq >= rs * rs) return false;
+    const double r = std::sqrt(rsq);
+    k.n = dx / r;
+    k.overlap = rs - r;
+    k.v_rel = p_.v[i] - p_.v[j];
+    k.w_rel = p_.radius[i] * p_.w[i] + p_.radius[j] * p_.w[j];
+    k.m_eff = 1.0 / (p_.inv_mass[i] + p_.inv_mass[j]);
+    k.r_eff = p_.radius[i] * p_.radius[j] / rs;
+    return true;
+  }
+  bool wall_kinematics(std::size_t w, std::uint32_t i, contact::ContactKinematics<D>& k) const {
+    const double d = walls_[w].distance(p_.x[i]);
+    if (d >= p_.radius[i]) return false;
+    k.n = walls_[w].normal;
+    k.overlap = p_.radius[i] - d;
+    k.v_rel = p_.v[i];
+    k.w_rel = p_.radius[i] * p_.w[i];
+    k.m_eff = p_.mass[i];
+    k.r_eff = p_.radius[i];
+    return true;
+  }
+
+  // ---- the step
+  void setup() {
+    if (!dt_checked_) {
+      check_time_step();
+      dt_checked_ = true;
+    }
+    if (need_rebuild_ || !built_) rebuild();
+    if (!forces_current_) compute_forces(false);
+  }
+
+  void step_once() {
+    stepper_.initial_integrate(p_, dt_);
+    if (need_rebuild_ || moved_past_half_skin()) rebuild();
+    compute_forces(true);
+    stepper_.final_integrate(p_, dt_);
+    ++step_;
+    time_ += dt_;
+    if (opt_.energy_check_every && step_ % opt_.energy_check_every == 0) check_energy();
+    for (auto& o : observers_)
+      if (step_ % o.every == 0) o.f(*this);
+  }
+
+  bool moved_past_half_skin() {
+    const double lim = 0.25 * opt_.skin * opt_.skin;
+    const std::size_t n = p_.size();
+    bool past = false;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double d2 = (p_.x[i] - x_build_[i]).squaredNorm();
+      if (!(d2 <= lim)) {
+        if (!std::isfinite(d2)) blow_up_nan(i);
+        past = true;
+      }
+    }
+    return past;
+  }
+
+  [[noreturn]] void blow_up_nan(std::size_t i) const {
+    fail("simulation blew up at step ", step_, " (t = ", time_, " s): particle id ", p_.id[i],
+         " has a non-finite position or velocity. The time step dt = ", dt_,
+         " s is probably too large for this scene; try t_coll/50.");
+  }
+
+  void check_energy() {
+    const EnergyReport e = energy();
+    const double now = e.mechanical();
+    // Natural scale: the energy in motion and in springs, or one diameter of fall of every
+    // mobile particle, whichever is larger (so a resting packing is not held to zero).
+    double mg = 0, dmean = 0;
+    std::size_t nm = 0;
+    for (std::size_t i = 0; i < p_.size(); ++i)
+      if (!p_.is_fixed(i)) {
+        mg += p_.mass[i] * opt_.gravity.norm();
+        dmean += 2 * p_.radius[i];
+        ++nm;
+      }
+    if (nm == 0) return;
+    dmean /= nm;
+    const double scale = std::max(e.kinetic() + e.elastic, mg * dmean);
+    if (energy_checked_ && now - energy_ref_ > opt_.energy_growth_tolerance * scale) {
+      std::size_t worst = 0;
+      double vmax = -1;
+      for (std::size_t i = 0; i < p_.size(); ++i)
+        if (p_.v[i].squaredNorm() > vmax) { vmax = p_.v[i].squaredNorm(); worst = i; }
+      fail("simulation blew up at step ", step_, " (t = ", time_, " s): mechanical energy grew by ",
+           now - energy_ref_, " J in ", opt_.energy_check_every, " steps (tolerance ",
+           opt_.energy_growth_tolerance * scale, " J); fastest particle id ", p_.id[worst], " at ",
+           std::sqrt(vmax), " m/s. A dissipative packing cannot gain energy: dt = ", dt_,
+           " s is too large for this scene (contacts of many neighbours are stiffer than one); "
+           "use a smaller dt.");
+    }
+    energy_ref_ = energy_checked_ ? std::min(energy_ref_, now) : now;
+    energy_checked_ = true;
+  }
+
+  // ---- neighbour rebuild with history transfer
+  void rebuild() {
+    const std::size_t n0 = p_.size();
+    // 1. periodic wrap; 2. removal of leavers through `remove` bounds.
+    for (auto& xi : p_.x) opt_.domain.wrap(xi);
+    std::vector<std::uint32_t> keep;
+    bool any_removed = false;
+    for (std::size_t i = 0; i < n0; ++i) {
+      if (!std::isfinite(p_.x[i].squaredNorm())) blow_up_nan(i);
+      if (!p_.is_fixed(i) && opt_.domain.outside(p_.x[i])) {
+        if (!any_removed) {
+          keep.reserve(n0);
+          for (std::size_t k = 0; k < i; ++k) keep.push_back(static_cast<std::uint32_t>(k));
+          any_removed = true;
+        }
+        ++removed_.total;
+        removed_.mass += p_.mass[i];
+        energy_ref_ -= particle_energy(i);
+        continue;
+      }
+      if (any_removed) keep.push_back(static_cast<std::uint32_t>(i));
+    }
+    // 3. spatial sort from time to time (keeps neighbours close in memory).
+    const bool sort_now = opt_.sort_every_rebuilds > 0 && ++rebuilds_since_sort_ >= opt_.sort_every_rebuilds;
+    if (sort_now) {
+      rebuilds_since_sort_ = 0;
+      if (!any_removed) {
+        keep.resize(n0);
+        for (std::size_t k = 0; k < n0; ++k) keep[k] = static_cast<std::uint32_t>(k);
+      }
+      sort_by_cell(keep);
+    }
+    if (any_removed || sort_now) {
+      apply_reorder(keep);  // also remaps the histories into the new indexing
+    }
+    // 4. new pair list, histories carried over from the old one (same indexing now).
+    neighbor::PairRows fresh;
+    const neighbor::SearchInput<D> in{&p_.x, &p_.radius, &p_.inv_mass, opt_.skin, &opt_.domain};
+    if (opt_.neighbor == NeighborMethod::cell_list) cells_.build(in, fresh);
+    else kdtree_.build(in, fresh);
+    if constexpr (k_has_state) {
+      std::vector<State> st(fresh.pair_count());
+      if (built_) {
+        const std::size_t n = p_.size();
+        for (std::size_t i = 0; i < n; ++i) {
+          std::uint32_t a = pairs_.row[i], ae = pairs_.row[i + 1];
+          for (std::uint32_t b = fresh.row[i]; b < fresh.row[i + 1]; ++b) {
+            while (a < ae && pairs_.partner[a] < fresh.partner[b]) ++a;
+            if (a < ae && pairs_.partner[a] == fresh.partner[b]) st[b] = state_[a];
+          }
+        }
+      }
+      state_.swap(st);
+    }
+    pairs_ = std::move(fresh);
+    built_ = true;
+    need_rebuild_ = false;
+    ++rebuilds_;
+    if (has_fresh_) {
+      if (opt_.check_insertion_overlap) check_fresh_overlaps();
+      has_fresh_ = false;
+    }
+    x_build_ = p_.x;
+  }
+
+  // Reorders particles (keep[k] = old index of new particle k; a subset removes) and maps
+  // the pair list and all histories to the new indices, mirroring a history when the
+  // pair's order flips.
+  void apply_reorder(const std::vector<std::uint32_t>& keep) {
+    const std::size_t n_old = p_.size();
+    std::vector<std::int64_t> new_of(n_old, -1);
+    for (std::size_t k = 0; k < keep.size(); ++k) new_of[keep[k]] = static_cast<std::int64_t>(k);
+    p_.reorder(keep);
+    for (auto& ws : wall_state_) {
+      std::vector<State> out;
+      out.reserve(keep.size());
+      for (auto k : keep) out.push_back(ws[k]);
+      ws.swap(out);
+    }
+    if (!built_) return;
+    // Re-express the old list's touching pairs in new indices, sorted, then rebuild rows.
+    struct Entry {
+      std::uint32_t a, b;
+      State s;
+      std::uint8_t img;
+    };
+    std::vector<Entry> e;
+    e.reserve(pairs_.pair_count());
+    const bool periodic = !pairs_.image.empty();
+    for (std::uint32_t i = 0; i < n_old; ++i)
+      for (std::uint32_t q = pairs_.row[i]; q < pairs_.row[i + 1]; ++q) {
+        const auto ni = new_of[i], nj = new_of[pairs_.partner[q]];
+        if (ni < 0 || nj < 0) continue;
+        State s = state_at(q);
+        std::uint8_t img = periodic ? pairs_.image[q] : 0;
+        if (ni < nj) {
+          e.push_back({static_cast<std::uint32_t>(ni), static_cast<std::uint32_t>(nj), s, img});
+        } else {
+          e.push_back({static_cast<std::uint32_t>(nj), static_cast<std::uint32_t>(ni), s.mirrored(),
+                       mirror_image(img)});
+        }
+      }
+    std::sort(e.begin(), e.end(), [](const Entry& l, const Entry& r) {
+      return l.a != r.a ? l.a < r.a : l.b < r.b;
+    });
+    const std::size_t n = keep.size();
+    pairs_.row.assign(n + 1, 0);
+    pairs_.partner.resize(e.size());
+    if (periodic) pairs_.image.resize(e.size());
+    if constexpr (k_has_state) state_.resize(e.size());
+    for (std::size_t q = 0; q < e.size(); ++q) {
+      ++pairs_.row[e[q].a + 1];
+      pairs_.partner[q] = e[q].b;
+      if (periodic) pairs_.image[q] = e[q].img;
+      if constexpr (k_has_state) state_[q] = e[q].s;
+    }
+    for (std::size_t i = 0; i < n; ++i) pairs_.row[i + 1] += pairs_.row[i];
+    std::vector<Vec<D>> xb;
+    xb.reserve(n);
+    for (auto k : keep) xb.push_back(x_build_[k]);
+    x_build_.swap(xb);
+  }
+
+  static std::uint8_t mirror_image(std::uint8_t code) {
+    // Swap digits 1 <-> 2 (+L <-> -L) on every axis.
+    int c = code, out = 0, p = 1;
+    for (int k = 0; k < D; ++k) {
+      const int d = c % 3;
+      c /= 3;
+      out += p * (d == 1 ? 2 : (d == 2 ? 1 : 0));
+      p *= 3;
+    }
+    return static_cast<std::uint8_t>(out);
+  }
+
+  void sort_by_cell(std::vector<std::uint32_t>& order) const {
+    // Row-major order of cells of one interaction range: neighbours end up close in memory.
+    if (order.empty()) return;
+    double rmax = 0;
+    Vec<D> lo;
+    lo.setConstant(std::numeric_limits<double>::infinity());
+    for (auto i : order) {
+      rmax = std::max(rmax, p_.radius[i]);
+      lo = lo.cwiseMin(p_.x[i]);
+    }
+    const double inv = 1.0 / (2 * rmax + opt_.skin);
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> key;
+    key.reserve(order.size());
+    for (auto i : order) {
+      std::uint64_t k = 0;
+      for (int d = D - 1; d >= 0; --d)
+        k = (k << 21) | std::min<std::uint64_t>((1u << 21) - 1, static_cast<std::uint64_t>((p_.x[i][d] - lo[d]) * inv));
+      key.emplace_back(k, i);
+    }
+    std::stable_sort(key.begin(), key.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = key[k].second;
+  }
+
+  void check_fresh_overlaps() const {
+    const ImageShiftsT shifts(opt_.domain);
+    const bool periodic = opt_.domain.any_periodic();
+    for (std::uint32_t i = 0; i < p_.size(); ++i)
+      for (std::uint32_t q = pairs_.row[i]; q < pairs_.row[i + 1]; ++q) {
+        const std::uint32_t j = pairs_.partner[q];
+        if (p_.id[i] < first_fresh_id_ && p_.id[j] < first_fresh_id_) continue;
+        const Vec<D> xj = periodic ? Vec<D>(p_.x[j] + shifts.shift[pairs_.image[q]]) : p_.x[j];
+        const double ov = p_.radius[i] + p_.radius[j] - (p_.x[i] - xj).norm();
+        if (ov > opt_.insertion_overlap_tolerance * std::min(p_.radius[i], p_.radius[j]))
+          fail("overlapping particles at insertion: ids ", p_.id[i], " and ", p_.id[j],
+               " overlap by ", ov, " m (", 100 * ov / std::min(p_.radius[i], p_.radius[j]),
+               " % of the smaller radius). Place new particles without overlap, or set "
+               "options.check_insertion_overlap = false to start from an overlapping packing.");
+      }
+    for (std::size_t w = 0; w < walls_.size(); ++w)
+      for (std::uint32_t i = 0; i < p_.size(); ++i) {
+        if (p_.id[i] < first_fresh_id_ || p_.is_fixed(i)) continue;
+        const double ov = p_.radius[i] - walls_[w].distance(p_.x[i]);
+        if (ov > opt_.insertion_overlap_tolerance * p_.radius[i])
+          fail("particle id ", p_.id[i], " overlaps plane wall ", w, " by ", ov, " m at insertion");
+      }
+  }
+
+  // ---- forces
+  void compute_forces(bool update_history) {
+    const std::size_t n = p_.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      p_.f[i] = p_.is_fixed(i) ? Vec<D>::Zero() : Vec<D>(p_.mass[i] * opt_.gravity);
+      p_.torque[i] = DimTraits<D>::zero_spin();
+    }
+    const double dt = update_history ? dt_ : 0.0;
+    contacts_ = 0;
+    worst_overlap_ = 0;
+    const bool periodic = opt_.domain.any_periodic();
+    if (opt_.track_energy && update_history) {
+      if (periodic) pair_forces<true, true>(dt); else pair_forces<false, true>(dt);
+      wall_forces<true>(dt);
+    } else {
+      if (periodic) pair_forces<true, false>(dt); else pair_forces<false, false>(dt);
+      wall_forces<false>(dt);
+    }
+    if (worst_overlap_ > opt_.max_overlap_fraction) overlap_blow_up();
+    forces_current_ = true;
+  }
+
+  template <bool Periodic, bool Ledger>
+  void pair_forces(double dt) {
+    const std::size_t n = p_.size();
+    const ImageShiftsT shifts(opt_.domain);
+    auto* __restrict x = p_.x.data();
+    auto* __restrict v = p_.v.data();
+    auto* __restrict w = p_.w.data();
+    auto* __restrict f = p_.f.data();
+    auto* __restrict tq = p_.torque.data();
+    const double* __restrict rad = p_.radius.data();
+    const double* __restrict im = p_.inv_mass.data();
+    const std::uint32_t* __restrict row = pairs_.row.data();
+    const std::uint32_t* __restrict partner = pairs_.partner.data();
+    const double frac = opt_.max_overlap_fraction;
+    std::size_t contacts = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint32_t q0 = row[i], q1 = row[i + 1];
+      if (q0 == q1) continue;
+      const Vec<D> xi = x[i];
+      const Vec<D> vi = v[i];
+      const Spin<D> wi = w[i];
+      const double ri = rad[i], imi = im[i];
+      Vec<D> fi = Vec<D>::Zero();
+      Spin<D> ti = DimTraits<D>::zero_spin();
+      for (std::uint32_t q = q0; q < q1; ++q) {
+        const std::uint32_t j = partner[q];
+        Vec<D> dx = xi - x[j];
+        if constexpr (Periodic) dx -= shifts.shift[pairs_.image[q]];
+        const double rsq = dx.squaredNorm();
+        const double rj = rad[j];
+        const double rs = ri + rj;
+        if (rsq >= rs * rs) {
+          if constexpr (k_has_state) {
+            if constexpr (Ledger) ledger_.tangential += law_.template released_energy<D>(state_[q]);
+            state_[q] = State{};
+          }
+          continue;
+        }
+        const double r = std::sqrt(rsq);
+        const double rinv = 1.0 / r;
+        contact::ContactKinematics<D> k;
+        k.n = dx * rinv;
+        k.overlap = rs - r;
+        k.v_rel = vi - v[j];
+        k.w_rel = ri * wi + rj * w[j];
+        k.m_eff = 1.0 / (imi + im[j]);
+        k.r_eff = ri * rj / rs;
+        State* s;
+        State dummy{};
+        if constexpr (k_has_state) s = &state_[q]; else s = &dummy;
+        const auto F = law_.template evaluate<D, Ledger>(k, *s, dt, &ledger_);
+        const Vec<D> fv = F.fn * k.n + F.ft;
+        fi += fv;
+        f[j] -= fv;
+        if constexpr (Law::frictional) {
+          const Spin<D> t = DimTraits<D>::cross(k.n, F.ft);
+          ti -= ri * t;
+          tq[j] -= rj * t;
+        }
+        ++contacts;
+        if (k.overlap > frac * std::min(ri, rj)) note_overlap(k.overlap / std::min(ri, rj), i, j);
+      }
+      f[i] += fi;
+      if constexpr (Law::frictional) tq[i] += ti;
+    }
+    contacts_ += contacts;
+  }
+
+  template <bool Ledger>
+  void wall_forces(double dt) {
+    const std::size_t n = p_.size();
+    for (std::size_t wl = 0; wl < walls_.size(); ++wl) {
+      const auto& law = wall_law_[wl];
+      auto& st = wall_state_[wl];
+      for (std::uint32_t i = 0; i < n; ++i) {
+        if (p_.is_fixed(i)) continue;
+        contact::ContactKinematics<D> k;
+        if (!wall_kinematics(wl, i, k)) {
+          if constexpr (k_has_state) {
+            if constexpr (Ledger) ledger_.tangential += law.template released_energy<D>(st[i]);
+            st[i] = State{};
+          }
+          continue;
+        }
+        const auto F = law.template evaluate<D, Ledger>(k, st[i], dt, &ledger_);
+        p_.f[i] += F.fn * k.n + F.ft;
+        if constexpr (Law::frictional) p_.torque[i] -= p_.radius[i] * DimTraits<D>::cross(k.n, F.ft);
+        ++contacts_;
+        if (k.overlap > opt_.max_overlap_fraction * p_.radius[i])
+          note_overlap(k.overlap / p_.radius[i], i, std::numeric_limits<std::size_t>::max() - wl);
+      }
+    }
+  }
+
+  void note_overlap(double ratio, std::size_t i, std::size_t j) {
+    if (ratio > worst_overlap_) {
+      worst_overlap_ = ratio;
+      worst_i_ = i;
+      worst_j_ = j;
+    }
+  }
+
+  [[noreturn]] void overlap_blow_up() const {
+    const bool wall = worst_j_ >= p_.size();
+    fail("simulation blew up at step ", step_, " (t = ", time_, " s): particle id ", p_.id[worst_i_],
+         wall ? " and a plane wall" : " and particle id ", wall ? std::string() : std::to_string(p_.id[worst_j_]),
+         " overlap by ", 100 * worst_overlap_, " % of the smaller radius (limit ",
+         100 * opt_.max_overlap_fraction, " %). Either dt = ", dt_,
+         " s is too large (the integration is unstable) or the contact is too soft for the "
+         "impact speeds of this scene.");
+  }
+
+  Law law_;
+  std::vector<Law> wall_law_;
+  Options opt_;
+  Stepper stepper_{};
+  double dt_ = 0;
+  double time_ = 0;
+  std::uint64_t step_ = 0;
+  std::uint64_t next_id_ = 0;
+  ParticleSet<D> p_;
+  std::vector<PlaneWall<D>> walls_;
+  std::vector<std::vector<State>> wall_state_;
+  neighbor::PairRows pairs_;
+  std::vector<State> state_;
+  std::vector<Vec<D>> x_build_;
+  neighbor::CellList<D> cells_;
+  neighbor::KdTreeSearch<D> kdtree_;
+  bool built_ = false;
+  bool need_rebuild_ = true;
+  bool forces_current_ = false;
+  bool dt_checked_ = false;
+  bool has_fresh_ = false;
+  std::uint64_t first_fresh_id_ = 0;
+  std::uint32_t rebuilds_since_sort_ = 0;
+  std::uint64_t rebuilds_ = 0;
+  std::size_t contacts_ = 0;
+  double worst_overlap_ = 0;
+  std::size_t worst_i_ = 0, worst_j_ = 0;
+  RemovedCount removed_;
+  double energy_ref_ = 0;
+  bool energy_checked_ = false;
+  contact::DissipationLedger ledger_;
+  Rng rng_{0x5EED};
+  std::vector<ObserverEntry> observers_;
+};
+
+}  // namespace grainline
