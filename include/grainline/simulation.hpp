@@ -127,14 +127,17 @@ class Simulation {
 
   std::size_t add_particle_with_mass(const Vec<D>& x, double radius, double mass, Role role,
                                      const Vec<D>& v = Vec<D>::Zero()) {
+    Vec<D> xw = x;
+    opt_.domain.wrap(xw);
+    // p_.add validates everything before it changes anything: a refused particle leaves
+    // no trace (no id used, no state touched).
+    const std::size_t i =
+        p_.add(xw, radius, mass, role, next_id_, time_, v, ParticleSet<D>::inertia_factor(opt_.shape2d));
     if (!has_fresh_) {
       has_fresh_ = true;
       first_fresh_id_ = next_id_;
     }
-    Vec<D> xw = x;
-    opt_.domain.wrap(xw);
-    const std::size_t i =
-        p_.add(xw, radius, mass, role, next_id_++, time_, v, ParticleSet<D>::inertia_factor(opt_.shape2d));
+    ++next_id_;
     // A new particle has no contact (it may not overlap): its force is its weight, so the
     // next half kick is right without re-evaluating every force.
     if (!p_.is_fixed(i)) p_.f[i] = mass * opt_.gravity;
@@ -175,6 +178,20 @@ class Simulation {
     apply_reorder(keep);
     forces_current_ = false;
     return removed;
+  }
+
+  /// Puts particle order[k] at index k (a permutation of 0..n-1), carrying every contact
+  /// history with its pair. The engine sorts by cell on its own (sort_every_rebuilds); this
+  /// is for a caller's own order.
+  void reorder_particles(const std::vector<std::uint32_t>& order) {
+    require(order.size() == p_.size(), "reorder_particles: order has ", order.size(),
+            " entries for ", p_.size(), " particles");
+    std::vector<char> seen(order.size(), 0);
+    for (auto k : order) {
+      require(k < order.size() && !seen[k], "reorder_particles: order is not a permutation");
+      seen[k] = 1;
+    }
+    apply_reorder(order);
   }
 
   // ---------------------------------------------------------------- running

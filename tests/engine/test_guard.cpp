@@ -1,0 +1,119 @@
+// The stability guard and input validation: what the user is told when a run cannot work.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "../support/scenes.hpp"
+
+using namespace grainline;
+using namespace grainline::contact;
+
+namespace {
+const double k_m = sphere_mass(0.005, 2500);
+const ContactParams k_p = ContactParams::paper_default();
+const double k_tc = hooke_collision_time(k_p.kn, k_p.gamma_n, 0.5 * k_m);
+
+std::string error_of(auto&& f) {
+  try {
+    f();
+  } catch (const grainline::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST_CASE("guard: a time step above the one-contact stability limit is refused, with dt/t_coll in the message") {
+  // Limit for velocity Verlet on one undamped contact: dt < 2/omega, omega^2 = k/m_eff:
+  // 2 sqrt(m/2 / k) = 0.6366 t_c(undamped), 0.634 t_c with the paper's damping.
+  Simulation<2> sim(HookeHistory(k_p), 0.7 * k_tc);
+  sim.add_particle(Vec2(0, 0), 0.005);
+  const auto msg = error_of([&] { sim.run(1); });
+  CHECK(msg.find("unstable time step") != std::string::npos);
+  CHECK(msg.find("0.7 t_coll") != std::string::npos);
+  CHECK(msg.find("t_coll/50") != std::string::npos);
+  // Just inside the limit it is accepted.
+  Simulation<2> ok(HookeHistory(k_p), 0.6 * k_tc);
+  ok.add_particle(Vec2(0, 0), 0.005);
+  CHECK_NOTHROW(ok.run(1));
+}
+
+TEST_CASE("guard: a column that is unstable at dt = 0.6 t_c (inside the one-contact limit) fails loudly at run time") {
+  // A chain of N spheres on a fixed one has its fastest mode at omega ~ 2 sqrt(k/m), i.e.
+  // stable only for dt < ~0.45 t_c: the run must stop with a blow-up message, not NaNs.
+  SimulationOptions<2> o;
+  o.check_insertion_overlap = true;
+  Simulation<2> sim(HookeHistory(k_p), 0.6 * k_tc, o);
+  sim.add_particle(Vec2(0, 0), 0.005, Role::base);
+  for (int k = 1; k <= 20; ++k) sim.add_particle(Vec2(0, k * 0.01), 0.005);
+  const auto msg = error_of([&] { sim.run(200000); });
+  CHECK(msg.find("blew up at step") != std::string::npos);
+  CHECK(msg.find("particle id") != std::string::npos);
+  CHECK(all_finite<2>(sim.particles().x[5]));  // stopped before the state became NaN
+}
+
+TEST_CASE("guard: the same column is stable at dt = t_c/50 and comes to rest") {
+  Simulation<2> sim(HookeHistory(k_p), k_tc / 50);
+  sim.add_particle(Vec2(0, 0), 0.005, Role::base);
+  for (int k = 1; k <= 20; ++k) sim.add_particle(Vec2(0, k * 0.01), 0.005);
+  CHECK_NOTHROW(sim.run(100000));
+  const double e1 = sim.kinetic_energy();
+  CHECK_NOTHROW(sim.run(100000));
+  CHECK(sim.kinetic_energy() < 0.1 * e1);  // still losing energy: damped, not growing
+  CHECK(sim.kinetic_energy() / 20 < 1e-12);
+}
+
+TEST_CASE("guard: a NaN velocity is reported with the particle, not propagated") {
+  Simulation<3> sim(HookeHistory(k_p), k_tc / 50);
+  sim.add_particle(Vec3(0, 0, 0), 0.005);
+  sim.add_particle(Vec3(0.1, 0, 0), 0.005);
+  sim.run(1);
+  sim.particles_mut().v[1] = Vec3(std::numeric_limits<double>::quiet_NaN(), 0, 0);
+  const auto msg = error_of([&] { sim.run(10); });
+  CHECK(msg.find("non-finite") != std::string::npos);
+  CHECK(msg.find("particle id 1") != std::string::npos);
+}
+
+TEST_CASE("guard: bad particles and overlapping insertions are refused with a reason") {
+  Simulation<2> sim(HookeHistory(k_p), k_tc / 50);
+  CHECK_THROWS_WITH_AS(sim.add_particle(Vec2(0, 0), -0.005), doctest::Contains("radius"), grainline::Error);
+  CHECK_THROWS_WITH_AS(sim.add_particle(Vec2(0, 0), 0.0), doctest::Contains("radius"), grainline::Error);
+  CHECK_THROWS_WITH_AS(sim.add_particle(Vec2(std::nan(""), 0), 0.005), doctest::Contains("position"), grainline::Error);
+  sim.add_particle(Vec2(0, 0), 0.005);
+  sim.add_particle(Vec2(0.009, 0), 0.005);  // 1 mm overlap
+  const auto msg = error_of([&] { sim.run(1); });
+  CHECK(msg.find("overlapping particles at insertion: ids 0 and 1") != std::string::npos);
+  CHECK_THROWS_WITH_AS(Simulation<2>(HookeHistory(k_p), -1.0), doctest::Contains("dt"), grainline::Error);
+}
+
+TEST_CASE("domain: a particle that leaves through a removing bound is removed and counted, mass accounted") {
+  SimulationOptions<2> o;
+  o.domain = Domain<2>::box(Vec2(-0.1, -0.1), Vec2(0.1, 0.1));
+  Simulation<2> sim(HookeHistory(k_p), k_tc / 50, o);
+  sim.add_particle(Vec2(0, 0), 0.005);
+  sim.add_particle(Vec2(0.05, 0.05), 0.004);
+  const double m0 = sim.particles().mass[0] + sim.particles().mass[1];
+  sim.run(static_cast<std::uint64_t>(0.3 / (k_tc / 50)));  // free fall of 0.44 m: both leave
+  CHECK(sim.removed().total == 2);
+  CHECK(sim.particles().size() == 0);
+  CHECK(sim.removed().mass == doctest::Approx(m0).epsilon(1e-15));
+}
+
+TEST_CASE("domain: periodic axes wrap positions and contacts work across the seam") {
+  SimulationOptions<2> o;
+  o.gravity.setZero();
+  o.domain.lo = Vec2(0, -1);
+  o.domain.hi = Vec2(0.1, 1);
+  o.domain.set(0, Bound::periodic);
+  Simulation<2> sim(HookeHistory(k_p), k_tc / 200, o);
+  // Two spheres approaching each other across x = 0 = 0.1.
+  sim.add_particle(Vec2(0.094, 0), 0.005, Role::bulk, Vec2(1, 0));
+  sim.add_particle(Vec2(0.006, 0), 0.005, Role::bulk, Vec2(-1, 0));
+  sim.run(4000);
+  const auto& q = sim.particles();
+  CHECK(q.v[0].x() < 0);  // they bounced off each other through the seam
+  CHECK(q.v[1].x() > 0);
+  for (const auto& x : q.x) CHECK((x.x() >= 0 && x.x() < 0.1 + 0.01));
+}
