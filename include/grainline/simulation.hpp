@@ -340,7 +340,7 @@ class Simulation {
         contact::ContactKinematics<D> k;
         if (!pair_kinematics(i, j, xj, k)) continue;
         State s = state_at(q);
-        f(i, static_cast<std::int32_t>(j), k, law_.template evaluate<D>(k, s, 0.0));
+        f(i, static_cast<std::int32_t>(j), k, law_.template evaluate<D>(k, pair_coefficients(i, j), s, 0.0));
       }
     }
     for (std::size_t w = 0; w < walls_.size(); ++w) {
@@ -350,7 +350,7 @@ class Simulation {
         if (!wall_kinematics(w, i, k)) continue;
         State s = wall_state_[w][i];
         f(i, analysis::NetworkContact<D>::plane_code(static_cast<int>(w)), k,
-          wall_law_[w].template evaluate<D>(k, s, 0.0));
+          wall_law_[w].template evaluate<D>(k, wall_coefficients(w, i), s, 0.0));
       }
     }
   }
@@ -529,6 +529,7 @@ class Simulation {
               "checkpoint '", path, "' is inconsistent: neighbour list does not match the particles");
       for (auto j : s.pairs_.partner)
         require(j < n, "checkpoint '", path, "' is inconsistent: pair partner out of range");
+      s.refresh_coefficients();
     }
     for (const auto& ws : s.wall_state_)
       require(ws.size() == n, "checkpoint '", path, "' is inconsistent: wall history size");
@@ -613,6 +614,26 @@ class Simulation {
   }
 
   // ---- contact geometry shared by forces, network and energy
+  using Coefficients = typename Law::Coefficients;
+
+  /// Effective mass as LAMMPS computes it: m_i m_j/(m_i + m_j), or the mobile particle's
+  /// mass against a fixed one (fix freeze: infinitely heavy).
+  double effective_mass(std::size_t i, std::size_t j) const {
+    if (p_.inv_mass[i] == 0.0) return p_.mass[j];
+    if (p_.inv_mass[j] == 0.0) return p_.mass[i];
+    return p_.mass[i] * p_.mass[j] / (p_.mass[i] + p_.mass[j]);
+  }
+  Coefficients pair_coefficients(std::size_t i, std::size_t j) const {
+    const double ri = p_.radius[i], rj = p_.radius[j];
+    return law_.coefficients(effective_mass(i, j), ri * rj / (ri + rj));
+  }
+  void refresh_coefficients() {
+    coef_.resize(pairs_.pair_count());
+    for (std::uint32_t i = 0; i + 1 < pairs_.row.size(); ++i)
+      for (std::uint32_t q = pairs_.row[i]; q < pairs_.row[i + 1]; ++q)
+        coef_[q] = pair_coefficients(i, pairs_.partner[q]);
+  }
+
   bool pair_kinematics(std::uint32_t i, std::uint32_t j, const Vec<D>& xj,
                        contact::ContactKinematics<D>& k) const {
     const Vec<D> dx = p_.x[i] - xj;
@@ -624,8 +645,6 @@ class Simulation {
     k.overlap = rs - r;
     k.v_rel = p_.v[i] - p_.v[j];
     k.w_rel = p_.radius[i] * p_.w[i] + p_.radius[j] * p_.w[j];
-    k.m_eff = 1.0 / (p_.inv_mass[i] + p_.inv_mass[j]);
-    k.r_eff = p_.radius[i] * p_.radius[j] / rs;
     return true;
   }
   bool wall_kinematics(std::size_t w, std::uint32_t i, contact::ContactKinematics<D>& k) const {
@@ -635,9 +654,10 @@ class Simulation {
     k.overlap = p_.radius[i] - d;
     k.v_rel = p_.v[i];
     k.w_rel = p_.radius[i] * p_.w[i];
-    k.m_eff = p_.mass[i];
-    k.r_eff = p_.radius[i];
     return true;
+  }
+  Coefficients wall_coefficients(std::size_t w, std::uint32_t i) const {
+    return wall_law_[w].coefficients(p_.mass[i], p_.radius[i]);
   }
 
   // ---- the step
@@ -769,6 +789,7 @@ class Simulation {
       state_.swap(st);
     }
     pairs_ = std::move(fresh);
+    refresh_coefficients();
     built_ = true;
     need_rebuild_ = false;
     ++rebuilds_;
@@ -831,6 +852,7 @@ class Simulation {
       if constexpr (k_has_state) state_[q] = e[q].s;
     }
     for (std::size_t i = 0; i < n; ++i) pairs_.row[i + 1] += pairs_.row[i];
+    refresh_coefficients();
     std::vector<Vec<D>> xb;
     xb.reserve(n);
     for (auto k : keep) xb.push_back(x_build_[k]);
@@ -928,9 +950,9 @@ class Simulation {
     auto* __restrict f = p_.f.data();
     auto* __restrict tq = p_.torque.data();
     const double* __restrict rad = p_.radius.data();
-    const double* __restrict im = p_.inv_mass.data();
     const std::uint32_t* __restrict row = pairs_.row.data();
     const std::uint32_t* __restrict partner = pairs_.partner.data();
+    const Coefficients* __restrict coef = coef_.data();
     const double frac = opt_.max_overlap_fraction;
     std::size_t contacts = 0;
     for (std::size_t i = 0; i < n; ++i) {
@@ -939,7 +961,7 @@ class Simulation {
       const Vec<D> xi = x[i];
       const Vec<D> vi = v[i];
       const Spin<D> wi = w[i];
-      const double ri = rad[i], imi = im[i];
+      const double ri = rad[i];
       Vec<D> fi = Vec<D>::Zero();
       Spin<D> ti = DimTraits<D>::zero_spin();
       for (std::uint32_t q = q0; q < q1; ++q) {
@@ -963,12 +985,10 @@ class Simulation {
         k.overlap = rs - r;
         k.v_rel = vi - v[j];
         k.w_rel = ri * wi + rj * w[j];
-        k.m_eff = 1.0 / (imi + im[j]);
-        k.r_eff = ri * rj / rs;
         State* s;
         State dummy{};
         if constexpr (k_has_state) s = &state_[q]; else s = &dummy;
-        const auto F = law_.template evaluate<D, Ledger>(k, *s, dt, &ledger_);
+        const auto F = law_.template evaluate<D, Ledger>(k, coef[q], *s, dt, &ledger_);
         const Vec<D> fv = F.fn * k.n + F.ft;
         fi += fv;
         f[j] -= fv;
@@ -1002,7 +1022,7 @@ class Simulation {
           }
           continue;
         }
-        const auto F = law.template evaluate<D, Ledger>(k, st[i], dt, &ledger_);
+        const auto F = law.template evaluate<D, Ledger>(k, wall_coefficients(wl, i), st[i], dt, &ledger_);
         p_.f[i] += F.fn * k.n + F.ft;
         if constexpr (Law::frictional) p_.torque[i] -= p_.radius[i] * DimTraits<D>::cross(k.n, F.ft);
         ++contacts_;
@@ -1043,6 +1063,7 @@ class Simulation {
   std::vector<std::vector<State>> wall_state_;
   neighbor::PairRows pairs_;
   std::vector<State> state_;
+  std::vector<Coefficients> coef_;  // per pair, refreshed with the list
   std::vector<Vec<D>> x_build_;
   neighbor::CellList<D> cells_;
   neighbor::KdTreeSearch<D> kdtree_;

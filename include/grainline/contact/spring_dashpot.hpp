@@ -17,6 +17,7 @@ namespace grainline::contact {
 /// F = k delta: the linear (Hookean) spring.
 struct LinearSpring {
   static constexpr const char* name = "hooke";
+  static constexpr bool needs_r_eff = false;
   static double scale(double /*overlap*/, double /*r_eff*/) { return 1.0; }
   /// Elastic energy of the normal spring at this overlap.
   static double normal_energy(double kn, double overlap, double /*r_eff*/) {
@@ -28,6 +29,7 @@ struct LinearSpring {
 /// as LAMMPS `gran/hertz/history` does; the normal force is k_n sqrt(R_eff) delta^{3/2}.
 struct HertzSpring {
   static constexpr const char* name = "hertz";
+  static constexpr bool needs_r_eff = true;
   static double scale(double overlap, double r_eff) { return std::sqrt(overlap * r_eff); }
   static double normal_energy(double kn, double overlap, double r_eff) {
     return 0.4 * kn * std::sqrt(r_eff) * overlap * overlap * std::sqrt(overlap);
@@ -74,8 +76,21 @@ struct ContactKinematics {
   double overlap;    // R_i + R_j - |x_ij| > 0
   Vec<D> v_rel;      // v_i - v_j (centres)
   Spin<D> w_rel;     // R_i w_i + R_j w_j
-  double m_eff;      // m_i m_j/(m_i + m_j); m_i for a wall or a fixed partner
-  double r_eff;      // R_i R_j/(R_i + R_j); R_i for a wall
+};
+
+/// What a pair's law needs that does not change while the pair lives: its dashpot
+/// coefficients (gamma m_eff, so restitution-based damping costs nothing per step) and,
+/// for Hertz, R_eff. The simulation computes them once per neighbour-list build.
+template <bool WithRadius>
+struct PairCoefficients {
+  double cn;     // gamma_n m_eff, kg/s
+  double ct;     // gamma_t m_eff, kg/s
+  double r_eff;  // R_i R_j / (R_i + R_j); R_i for a wall
+};
+template <>
+struct PairCoefficients<false> {
+  double cn;
+  double ct;
 };
 
 /// Force of the contact on i: fn along n (> 0 repulsive; the dashpot may make it
@@ -99,6 +114,7 @@ class SpringDashpot {
   using friction_type = Friction;
   template <int D>
   using State = typename Friction::template State<D>;
+  using Coefficients = PairCoefficients<Spring::needs_r_eff>;
   static constexpr bool frictional = Friction::frictional;
 
   SpringDashpot() : SpringDashpot(ContactParams::paper_default()) {}
@@ -147,18 +163,29 @@ class SpringDashpot {
     return s * std::max(p_.kn, 3.5 * p_.kt);
   }
 
+  /// Constants of a pair with effective mass m_eff (m_i m_j/(m_i + m_j); the mobile
+  /// particle's mass against a fixed particle or a wall) and effective radius r_eff.
+  Coefficients coefficients(double m_eff, double r_eff) const {
+    Coefficients c;
+    c.cn = gamma_n(m_eff) * m_eff;
+    c.ct = gamma_t(m_eff) * m_eff;
+    if constexpr (Spring::needs_r_eff) c.r_eff = r_eff;
+    else (void)r_eff;
+    return c;
+  }
+
   /// The contact force on i, updating the tangential history the way LAMMPS does
   /// (SPEC §3a): xi += v_tr dt, then projected on the tangent plane; F_t = -(k_t xi +
   /// m_eff gamma_t v_tr), capped at mu |F_n| with xi rescaled to match the capped force.
   template <int D, bool Ledger = false>
-  ContactForce<D> evaluate(const ContactKinematics<D>& k, State<D>& s, double dt,
+  ContactForce<D> evaluate(const ContactKinematics<D>& k, const Coefficients& c, State<D>& s, double dt,
                            DissipationLedger* ledger = nullptr) const {
     const double vn = k.v_rel.dot(k.n);
-    const double scale = Spring::scale(k.overlap, k.r_eff);
-    const double gn = gamma_n(k.m_eff);
+    double scale = 1.0;
+    if constexpr (Spring::needs_r_eff) scale = Spring::scale(k.overlap, c.r_eff);
     ContactForce<D> out;
-    out.fn = scale * (p_.kn * k.overlap - gn * k.m_eff * vn);
-    if constexpr (Ledger) ledger->normal_dashpot += scale * gn * k.m_eff * vn * vn * dt;
+    out.fn = scale * (p_.kn * k.overlap - c.cn * vn);
+    if constexpr (Ledger) ledger->normal_dashpot += scale * c.cn * vn * vn * dt;
 
     if constexpr (Friction::frictional) {
       if (p_.mu == 0) {  // a frictionless wall with a frictional law type
@@ -170,16 +197,16 @@ class SpringDashpot {
       [[maybe_unused]] double u_before = 0;
       if constexpr (Ledger) u_before = 0.5 * scale * p_.kt * s.xi.squaredNorm();
       s.xi += vtr * dt;
-      const bool nonzero = !s.xi.isZero(0.0);
+      // LAMMPS tests |xi| != 0 after the increment, before the projection.
+      const bool nonzero = s.xi.squaredNorm() != 0.0;
       s.xi -= s.xi.dot(k.n) * k.n;
-      const double gt_m = gamma_t(k.m_eff) * k.m_eff;
-      out.ft = -scale * (p_.kt * s.xi + gt_m * vtr);
+      out.ft = -scale * (p_.kt * s.xi + c.ct * vtr);
       const double fs2 = out.ft.squaredNorm();
       const double fmax = p_.mu * std::abs(out.fn);
       if (fs2 > fmax * fmax) {
         if (nonzero) {
           const double ratio = fmax / std::sqrt(fs2);
-          const Vec<D> damp = (gt_m / p_.kt) * vtr;
+          const Vec<D> damp = (c.ct / p_.kt) * vtr;
           s.xi = ratio * (s.xi + damp) - damp;
           out.ft *= ratio;
         } else {

@@ -1,0 +1,113 @@
+// Throughput of the step loop in particle-steps per second on the LAMMPS side-by-side
+// scenes (same initial state, contact law, dt and skin as the LAMMPS inputs):
+//   pile2d: a settled 2D pile of ~2 200 spheres (2 000 poured + 201 fixed base spheres),
+//           from a LAMMPS `write_dump` of ../shared/lammps/in.pile2d
+//   box3d:  10 368 spheres dropped onto a frictional floor, periodic in x and y, from the
+//           `read_data` file of ../shared/lammps/make_box3d.py
+// Prints one CSV row (header with --header). Run by benchmarks/run_lammps_side_by_side.sh.
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+#include "grainline/simulation.hpp"
+#include "support/lammps_state.hpp"
+
+using namespace grainline;
+
+namespace {
+struct Args {
+  std::string scene = "pile2d", input, neighbor = "cell";
+  long steps = 20000;
+  double skin_dp = 0.1;
+  int sort_every = 50;
+  bool header = false;
+};
+
+template <int D, class Sim>
+void load(Sim& sim, const bench::LammpsState& st, bool base_type2) {
+  for (const auto& a : st.atoms) {
+    Vec<D> x, v;
+    for (int k = 0; k < D; ++k) {
+      x[k] = a.x[k];
+      v[k] = a.v[k];
+    }
+    const Role role = base_type2 && a.type == 2 ? Role::base : Role::bulk;
+    const std::size_t i = sim.add_particle_with_mass(x, a.radius, sphere_mass(a.radius, a.density), role, v);
+    if constexpr (D == 2) sim.particles_mut().w[i] = a.w[2];
+    else sim.particles_mut().w[i] = Vec3(a.w[0], a.w[1], a.w[2]);
+  }
+}
+
+template <int D>
+int run(const Args& a) {
+  const auto params = contact::ContactParams::paper_default();
+  const double m = sphere_mass(0.005, 2500);
+  const double dt = contact::hooke_collision_time(params.kn, params.gamma_n, m / 2) / 50;
+  SimulationOptions<D> o;
+  o.skin = a.skin_dp * 0.01;
+  o.neighbor = a.neighbor == "kdtree" ? NeighborMethod::kd_tree : NeighborMethod::cell_list;
+  o.sort_every_rebuilds = static_cast<std::uint32_t>(a.sort_every);
+  o.check_insertion_overlap = false;  // a settled pile overlaps by its load
+  const auto st = D == 2 ? bench::read_lammps_dump(a.input) : bench::read_lammps_data(a.input);
+  if constexpr (D == 2) {
+    o.domain = Domain<2>::box(Vec2(st.lo[0], st.lo[1]), Vec2(st.hi[0], st.hi[1]));
+  } else {
+    o.domain.lo = Vec3(st.lo[0], st.lo[1], st.lo[2]);
+    o.domain.hi = Vec3(st.hi[0], st.hi[1], st.hi[2]);
+    o.domain.set(0, Bound::periodic).set(1, Bound::periodic).set(2, Bound::remove);
+  }
+  Simulation<D> sim(contact::HookeHistory(params), dt, o);
+  if constexpr (D == 3) sim.add_wall(PlaneWall<3>::floor(0.0, params));
+  load<D>(sim, st, D == 2);
+  const std::size_t n = sim.particles().size();
+  sim.run(0);
+  const auto t0 = std::chrono::steady_clock::now();
+  sim.run(static_cast<std::uint64_t>(a.steps));
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (a.header) std::printf("code,scene,neighbor,particles,steps,seconds,particle_steps_per_s,rebuilds,contacts,ke\n");
+  std::printf("grainline,%s,%s,%zu,%ld,%.4f,%.4e,%llu,%zu,%.4e\n", a.scene.c_str(), a.neighbor.c_str(), n, a.steps,
+              secs, n * a.steps / secs, static_cast<unsigned long long>(sim.rebuild_count()), sim.contact_count(),
+              sim.kinetic_energy());
+  return 0;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args a;
+  for (int i = 1; i < argc; ++i) {
+    const std::string k = argv[i];
+    auto val = [&] {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "option %s needs a value\n", k.c_str());
+        std::exit(2);
+      }
+      return std::string(argv[++i]);
+    };
+    if (k == "--scene") a.scene = val();
+    else if (k == "--input") a.input = val();
+    else if (k == "--steps") a.steps = std::stol(val());
+    else if (k == "--neighbor") a.neighbor = val();
+    else if (k == "--skin-dp") a.skin_dp = std::stod(val());
+    else if (k == "--sort-every") a.sort_every = std::stoi(val());
+    else if (k == "--header") a.header = true;
+    else if (k == "--help" || k == "-h") {
+      std::printf("usage: bench_throughput --scene pile2d|box3d --input FILE [--steps N] [--neighbor cell|kdtree]\n"
+                  "                        [--skin-dp 0.1] [--sort-every 50] [--header]\n");
+      return 0;
+    } else {
+      std::fprintf(stderr, "unknown option %s (see --help)\n", k.c_str());
+      return 2;
+    }
+  }
+  if (a.input.empty()) {
+    std::fprintf(stderr, "--input FILE is required (see --help)\n");
+    return 2;
+  }
+  try {
+    return a.scene == "box3d" ? run<3>(a) : run<2>(a);
+  } catch (const grainline::Error& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,193 @@
+#pragma once
+// Batch insertion (paper Supp. Note 2): a region is filled at random with non-overlapping
+// particles to a target area (2D) or volume (3D) fraction; the next batch is created only
+// once the current batch has left the region; pouring stops after a given total.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "grainline/core/constants.hpp"
+#include "grainline/core/error.hpp"
+#include "grainline/core/rng.hpp"
+#include "grainline/core/role.hpp"
+#include "grainline/io/binary.hpp"
+#include "grainline/particles/size_distribution.hpp"
+
+namespace grainline::deposition {
+
+/// Area of a disc (2D area fraction) or volume of a sphere (3D volume fraction).
+template <int D>
+double particle_measure(double r) {
+  return D == 2 ? k_pi * r * r : 4.0 / 3.0 * k_pi * r * r * r;
+}
+
+/// Random sequential addition cannot pack beyond its jamming limit (about 0.547 for discs,
+/// 0.38 for spheres); asking for more can never succeed, so it is refused up front.
+template <int D>
+constexpr double k_rsa_jamming = D == 2 ? 0.547 : 0.384;
+
+template <int D, class Region>
+class BatchInserter {
+ public:
+  struct Config {
+    Region region;
+    SizeDistribution sizes = SizeDistribution::paper();
+    double fraction = D == 2 ? 0.2 : 0.1;  // the paper's area / volume fraction
+    std::uint64_t total = 0;               // particles to pour in all
+    Vec<D> velocity = Vec<D>::Zero();      // initial velocity of new particles
+    std::uint64_t max_attempts = 10000;    // failed placements of one particle before giving up
+  };
+
+  explicit BatchInserter(const Config& c) : c_(c) {
+    require(c.total > 0, "BatchInserter: total number of particles must be > 0");
+    require(c.fraction > 0 && c.fraction < k_rsa_jamming<D>, "BatchInserter: target fraction ", c.fraction,
+            " is out of reach: random sequential insertion jams at about ", k_rsa_jamming<D>,
+            " (", D == 2 ? "area" : "volume", " fraction)");
+    c.region.validate(0.5 * c.sizes.max_diameter());
+  }
+
+  const Config& config() const { return c_; }
+  std::uint64_t inserted() const { return inserted_; }
+  std::uint64_t batches() const { return batches_; }
+  bool done() const { return inserted_ >= c_.total; }
+  /// Fraction reached by the last batch (below the target only for the final, partial one).
+  double last_fraction() const { return last_fraction_; }
+
+  /// True once every particle of the last batch has left the region (its lowest point is
+  /// below the region's bottom) or was removed from the simulation.
+  template <class Sim>
+  bool region_clear(const Sim& sim) const {
+    const auto& p = sim.particles();
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (p.id[i] < batch_first_id_ || p.is_fixed(i)) continue;
+      if (p.x[i][D - 1] - p.radius[i] < c_.region.bottom()) continue;
+      return false;
+    }
+    return true;
+  }
+
+  /// Inserts the next batch if there is one to insert and the region is clear. Returns the
+  /// number of particles inserted (0 if it waited).
+  template <class Sim>
+  std::size_t maybe_insert(Sim& sim) {
+    if (done() || !region_clear(sim)) return 0;
+    return insert_batch(sim);
+  }
+
+  /// Fills the region now (existing particles in it are avoided). Throws if the target
+  /// fraction cannot be reached, saying how far it got.
+  template <class Sim>
+  std::size_t insert_batch(Sim& sim) {
+    Rng& rng = sim.rng();
+    const double r_max = 0.5 * c_.sizes.max_diameter();
+    const Vec<D> lo = c_.region.bbox_lo(), hi = c_.region.bbox_hi();
+    setup_grid(lo, hi, r_max);
+    // Existing particles that could touch the region block their space.
+    const auto& p = sim.particles();
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      bool near = true;
+      for (int k = 0; k < D; ++k)
+        near = near && p.x[i][k] > lo[k] - p.radius[i] - r_max && p.x[i][k] < hi[k] + p.radius[i] + r_max;
+      if (near) add_to_grid(p.x[i], p.radius[i]);
+    }
+    const double target = c_.fraction * c_.region.measure();
+    double placed = 0;
+    std::size_t count = 0;
+    std::vector<std::pair<Vec<D>, double>> batch;
+    while (placed < target && inserted_ + count < c_.total) {
+      const double r = 0.5 * c_.sizes.sample_diameter(rng);
+      bool ok = false;
+      Vec<D> x;
+      for (std::uint64_t a = 0; a < c_.max_attempts && !ok; ++a) {
+        x = c_.region.sample(rng, r);
+        ok = free_at(x, r);
+      }
+      if (!ok)
+        fail("deposition: could not place a particle in the region after ", c_.max_attempts,
+             " attempts; reached ", D == 2 ? "area" : "volume", " fraction ", placed / c_.region.measure(),
+             " of the target ", c_.fraction, " (region too small for these particles, or obstructed)");
+      add_to_grid(x, r);
+      batch.emplace_back(x, r);
+      placed += particle_measure<D>(r);
+      ++count;
+    }
+    batch_first_id_ = sim.next_id();
+    for (const auto& [x, r] : batch) sim.add_particle(x, r, Role::bulk, c_.velocity);
+    inserted_ += count;
+    ++batches_;
+    last_fraction_ = placed / c_.region.measure();
+    return count;
+  }
+
+  // Progress for checkpoints (the RNG itself lives in the simulation's checkpoint).
+  void save(io::BinaryWriter& w) const {
+    w.put(inserted_);
+    w.put(batches_);
+    w.put(batch_first_id_);
+    w.put(last_fraction_);
+  }
+  void load(io::BinaryReader& r) {
+    inserted_ = r.get<std::uint64_t>();
+    batches_ = r.get<std::uint64_t>();
+    batch_first_id_ = r.get<std::uint64_t>();
+    last_fraction_ = r.get<double>();
+  }
+
+ private:
+  void setup_grid(const Vec<D>& lo, const Vec<D>& hi, double r_max) {
+    cell_ = 2 * r_max;
+    total_cells_ = 1;
+    for (int k = 0; k < D; ++k) {
+      glo_[k] = lo[k] - 2 * r_max;
+      n_[k] = 1 + static_cast<int>((hi[k] - lo[k] + 4 * r_max) / cell_);
+      total_cells_ *= n_[k];
+    }
+    grid_.assign(total_cells_, {});
+  }
+  int cell_coord(double x, int k) const {
+    return std::clamp(static_cast<int>((x - glo_[k]) / cell_), 0, n_[k] - 1);
+  }
+  void add_to_grid(const Vec<D>& x, double r) {
+    std::size_t c = 0, s = 1;
+    for (int k = 0; k < D; ++k) {
+      c += s * static_cast<std::size_t>(cell_coord(x[k], k));
+      s *= static_cast<std::size_t>(n_[k]);
+    }
+    grid_[c].emplace_back(x, r);
+  }
+  // No overlap with anything in the grid. A stored sphere may be as large as the grid
+  // cell (2 r_max), so neighbouring cells one step away cover every possible contact.
+  bool free_at(const Vec<D>& x, double r) const {
+    int c0[D];
+    for (int k = 0; k < D; ++k) c0[k] = cell_coord(x[k], k);
+    const int stencil = D == 2 ? 9 : 27;
+    for (int s = 0; s < stencil; ++s) {
+      int rem = s;
+      std::size_t c = 0, st = 1;
+      bool valid = true;
+      for (int k = 0; k < D; ++k) {
+        const int ck = c0[k] + rem % 3 - 1;
+        rem /= 3;
+        if (ck < 0 || ck >= n_[k]) { valid = false; break; }
+        c += st * static_cast<std::size_t>(ck);
+        st *= static_cast<std::size_t>(n_[k]);
+      }
+      if (!valid) continue;
+      for (const auto& [y, ry] : grid_[c])
+        if ((x - y).squaredNorm() < (r + ry) * (r + ry)) return false;
+    }
+    return true;
+  }
+
+  Config c_;
+  std::uint64_t inserted_ = 0, batches_ = 0, batch_first_id_ = 0;
+  double last_fraction_ = 0;
+  double cell_ = 0;
+  double glo_[D] = {};
+  int n_[D] = {};
+  std::size_t total_cells_ = 0;
+  std::vector<std::vector<std::pair<Vec<D>, double>>> grid_;
+};
+
+}  // namespace grainline::deposition
