@@ -169,12 +169,12 @@ class Simulation {
   std::size_t remove_particles_if(Pred pred) {
     std::vector<std::uint32_t> keep;
     keep.reserve(p_.size());
-    for (std::size_t i = 0; i < p_.size(); ++i)
+    for (std::size_t i = 0; i < p_.size(); ++i) {
       if (!pred(std::as_const(p_), i)) keep.push_back(static_cast<std::uint32_t>(i));
+      else if (!p_.is_fixed(i)) energy_ref_ -= particle_energy(i);
+    }
     const std::size_t removed = p_.size() - keep.size();
     if (removed == 0) return 0;
-    for (std::size_t i = 0; i < p_.size(); ++i)
-      if (pred(std::as_const(p_), i) && !p_.is_fixed(i)) energy_ref_ -= particle_energy(i);
     apply_reorder(keep);
     forces_current_ = false;
     return removed;

@@ -1,0 +1,83 @@
+#pragma once
+// The deposition loop of Supp. Note 2: insert batches as the region clears, stop pouring
+// after N particles, then run until the kinetic energy per particle falls below a
+// threshold (1e-12 J) or a time limit, and say which of the two ended the run.
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "grainline/core/error.hpp"
+
+namespace grainline::deposition {
+
+enum class StopReason { settled, time_limit };
+
+inline const char* to_string(StopReason r) { return r == StopReason::settled ? "settled" : "time limit"; }
+
+struct PourOptions {
+  double ke_per_particle = 1e-12;  // J: the paper's rest criterion
+  double time_limit = 200.0;       // s of simulated time, pouring included
+  double check_interval = 0.005;   // s between region / energy checks
+  /// Called after every check with the simulation time, particles poured and the kinetic
+  /// energy per particle (progress bars; empty = silent).
+  std::function<void(double, std::uint64_t, double)> progress;
+};
+
+struct PourResult {
+  StopReason reason = StopReason::time_limit;
+  double sim_time = 0;        // s, at the end
+  double pour_end_time = 0;   // s, when the last batch was inserted
+  std::uint64_t poured = 0;   // particles inserted
+  std::uint64_t resting = 0;  // mobile particles in the domain at the end
+  std::uint64_t removed = 0;  // particles that left the domain (counted, not lost)
+  std::uint64_t steps = 0;
+  double ke_per_particle = 0;
+  double wall_seconds = 0;
+};
+
+/// Runs the whole protocol on `sim` with `inserter` (a BatchInserter or anything with
+/// maybe_insert(sim), done(), inserted()). Continues from where a resumed run left off.
+template <class Sim, class Inserter>
+PourResult pour_and_settle(Sim& sim, Inserter& inserter, const PourOptions& opt = {}) {
+  require(opt.check_interval > 0, "pour: check_interval must be > 0");
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::uint64_t step0 = sim.step();
+  const auto chunk = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(opt.check_interval / sim.dt()));
+  PourResult r;
+  auto ke_per_particle = [&] {
+    const auto n = sim.mobile_count();
+    return n ? sim.kinetic_energy() / static_cast<double>(n) : 0.0;
+  };
+  bool poured_all = inserter.done();
+  while (true) {
+    if (!inserter.done()) {
+      inserter.maybe_insert(sim);
+      if (inserter.done() && !poured_all) {
+        poured_all = true;
+        r.pour_end_time = sim.time();
+      }
+    }
+    sim.run(chunk);
+    const double ke = ke_per_particle();
+    if (opt.progress) opt.progress(sim.time(), inserter.inserted(), ke);
+    if (inserter.done() && ke < opt.ke_per_particle) {
+      r.reason = StopReason::settled;
+      break;
+    }
+    if (sim.time() >= opt.time_limit) {
+      r.reason = StopReason::time_limit;
+      break;
+    }
+  }
+  r.sim_time = sim.time();
+  r.poured = inserter.inserted();
+  r.resting = sim.mobile_count();
+  r.removed = sim.removed().total;
+  r.steps = sim.step() - step0;
+  r.ke_per_particle = ke_per_particle();
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace grainline::deposition
