@@ -7,3 +7,5 @@
 #include "grainline/core/vec.hpp"
 #include "grainline/neighbor/kdtree.hpp"
 #include "grainline/analysis/contact_network.hpp"
+#include "grainline/analysis/gravity_frame.hpp"
+#include "grainline/analysis/random_walk.hpp"
