@@ -9,3 +9,4 @@
 #include "grainline/analysis/contact_network.hpp"
 #include "grainline/analysis/gravity_frame.hpp"
 #include "grainline/analysis/random_walk.hpp"
+#include "grainline/analysis/profiles.hpp"

@@ -1,0 +1,547 @@
+#pragma once
+// Stress profiles, DEM and RW side by side (SPEC §6 "Base stress", "Silo profiles";
+// paper Fig. 4 and Supp. Note 2 §4):
+//   base stress under a pile, over T_W: 2D running average over [x - 3 d_p, x + 3 d_p],
+//     3D rings of width 3 d_p about the pile axis;
+//   ensemble averages over realizations with a standard error per point (mergeable);
+//   the central dip as a number with an ensemble (jackknife) uncertainty;
+//   silo profiles in 5 d_p depth bins below the free surface, and a Janssen fit.
+// Loads come in per particle (DEM: dem_boundary_load; RW: RandomWalkResult::boundary_load)
+// or per contact (DEM: fn; RW: RandomWalkResult::contact_load), indexed like the network.
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <map>
+#include <optional>
+#include <span>
+#include <utility>
+#include <vector>
+
+#include "grainline/analysis/contact_network.hpp"
+#include "grainline/analysis/gravity_frame.hpp"
+#include "grainline/core/constants.hpp"
+#include "grainline/core/error.hpp"
+#include "grainline/core/role.hpp"
+#include "grainline/core/vec.hpp"
+
+namespace grainline::analysis {
+
+/// Value of a profile point with no sample (an empty window or bin).
+inline constexpr double k_no_sample = std::numeric_limits<double>::quiet_NaN();
+
+/// DEM load on each boundary particle: the component along ĝ of the force that bulk
+/// grains exert on it, in N (0 on bulk particles). Contacts between two boundary particles
+/// are internal to the wall or base and left out.
+template <int D>
+std::vector<double> dem_boundary_load(const ContactNetwork<D>& net) {
+  std::vector<double> load(net.size(), 0.0);
+  const Vec<D>& g = net.gravity_direction;
+  for (const auto& c : net.contacts) {
+    if (c.with_plane()) continue;
+    const auto a = static_cast<std::size_t>(c.a), b = static_cast<std::size_t>(c.b);
+    const bool ba = is_boundary(net.role[a]), bb = is_boundary(net.role[b]);
+    if (ba && !bb) load[a] += c.force_on_a().dot(g);
+    if (bb && !ba) load[b] += c.force_on_b().dot(g);
+  }
+  return load;
+}
+
+/// Area (3D) or length (2D) of base a boundary particle stands for: its diameter on a
+/// close-packed line, its cell (sqrt(3)/2 d²) in a triangular lattice (SPEC §4).
+template <int D>
+double base_footprint(double radius) {
+  if constexpr (D == 2) return 2 * radius;
+  else return std::sqrt(3.0) / 2 * (2 * radius) * (2 * radius);
+}
+
+/// A profile sampled at fixed coordinates. NaN where no sample fell in the window.
+struct Profile {
+  std::vector<double> coord;
+  std::vector<double> value;
+  std::vector<std::size_t> samples;
+};
+
+template <int D>
+struct BaseStressOptions {
+  double d_p = k_paper_diameter;
+  /// 2D: running average over [x - h, x + h], h = 3 d_p (Supp. Note 2 §4.1a).
+  double half_window = 3.0;  // in d_p
+  /// 3D: rings of width Δr = 3 d_p centred on the profile coordinates (§4.1b).
+  double ring_width = 3.0;  // in d_p
+  /// Lateral position of the pile axis; default: the bulk particles' centre of weight.
+  std::optional<Lateral<D>> axis = std::nullopt;
+  Role boundary = Role::base;
+};
+
+namespace detail {
+template <int D>
+Lateral<D> pile_axis(const ContactNetwork<D>& net, const BaseStressOptions<D>& o) {
+  if (o.axis) return *o.axis;
+  const GravityFrame<D> f(net.gravity_direction);
+  Lateral<D> s = Lateral<D>::Zero();
+  double w = 0;
+  for (std::size_t i = 0; i < net.size(); ++i)
+    if (net.role[i] == Role::bulk) {
+      s += net.weight[i] * f.lateral(net.position[i]);
+      w += net.weight[i];
+    }
+  require(w > 0, "base stress: the network has no bulk weight (T_W = 0)");
+  return s / w;
+}
+// Profile coordinate of a point: signed lateral offset (2D), distance from the axis (3D).
+template <int D>
+double profile_coord(const GravityFrame<D>& f, const Lateral<D>& axis, const Vec<D>& x) {
+  const Lateral<D> d = f.lateral(x) - axis;
+  if constexpr (D == 2) return d[0];
+  else return d.norm();
+}
+}  // namespace detail
+
+/// Where the base-stress profile is sampled by default: 2D, at every base particle (as the
+/// paper does), relative to the axis; 3D, at ring centres (k + 1/2) Δr out to the base.
+template <int D>
+std::vector<double> base_profile_coords(const ContactNetwork<D>& net,
+                                        const BaseStressOptions<D>& o = {}) {
+  const GravityFrame<D> f(net.gravity_direction);
+  const Lateral<D> axis = detail::pile_axis(net, o);
+  std::vector<double> u;
+  for (std::size_t i = 0; i < net.size(); ++i)
+    if (net.role[i] == o.boundary) u.push_back(detail::profile_coord(f, axis, net.position[i]));
+  require(!u.empty(), "base stress: the network has no particle with role ", to_string(o.boundary));
+  if constexpr (D == 2) {
+    std::sort(u.begin(), u.end());
+    return u;
+  } else {
+    const double dr = o.ring_width * o.d_p, rmax = *std::max_element(u.begin(), u.end());
+    std::vector<double> c;
+    for (int k = 0; k * dr <= rmax; ++k) c.push_back((k + 0.5) * dr);
+    return c;
+  }
+}
+
+/// Base stress over T_W at the given coordinates (SPEC §6): each boundary particle's load
+/// over its footprint, averaged over the particles in the window, divided by the total
+/// bulk weight T_W. Units: 1/m (2D), 1/m² (3D). `load` is per particle (length N).
+template <int D>
+Profile base_stress_profile(const ContactNetwork<D>& net, std::span<const double> load,
+                            std::vector<double> coords, const BaseStressOptions<D>& o = {}) {
+  require(load.size() == net.size(), "base_stress_profile: load has ", load.size(),
+          " entries, the network ", net.size(), " particles (pass one value per particle)");
+  require(o.d_p > 0 && o.half_window > 0 && o.ring_width > 0,
+          "BaseStressOptions: d_p, half_window and ring_width must be > 0");
+  const double tw = net.total_weight(Role::bulk);
+  require(tw > 0, "base stress: the network has no bulk weight (T_W = 0)");
+  const GravityFrame<D> f(net.gravity_direction);
+  const Lateral<D> axis = detail::pile_axis(net, o);
+  const double h = D == 2 ? o.half_window * o.d_p : 0.5 * o.ring_width * o.d_p;
+  std::vector<std::pair<double, double>> base;  // (coordinate, stress)
+  for (std::size_t i = 0; i < net.size(); ++i)
+    if (net.role[i] == o.boundary)
+      base.push_back({detail::profile_coord(f, axis, net.position[i]),
+                      load[i] / base_footprint<D>(net.radius[i])});
+  std::sort(base.begin(), base.end());
+  Profile p;
+  p.coord = std::move(coords);
+  p.value.assign(p.coord.size(), k_no_sample);
+  p.samples.assign(p.coord.size(), 0);
+  for (std::size_t k = 0; k < p.coord.size(); ++k) {
+    // 2D: closed window [x - h, x + h]; 3D: ring [r - h, r + h), so rings tile.
+    auto lo = std::lower_bound(base.begin(), base.end(), std::pair{p.coord[k] - h, -HUGE_VAL});
+    double s = 0;
+    std::size_t n = 0;
+    for (auto it = lo; it != base.end(); ++it) {
+      if (D == 2 ? it->first > p.coord[k] + h : it->first >= p.coord[k] + h) break;
+      s += it->second;
+      ++n;
+    }
+    p.samples[k] = n;
+    if (n > 0) p.value[k] = s / static_cast<double>(n) / tw;
+  }
+  return p;
+}
+
+template <int D>
+Profile base_stress_profile(const ContactNetwork<D>& net, std::span<const double> load,
+                            const BaseStressOptions<D>& o = {}) {
+  return base_stress_profile(net, load, base_profile_coords(net, o), o);
+}
+
+/// Realization-averaged profile: per point count, mean and variance (Welford), mergeable
+/// (Chan et al.) so realizations can be reduced from threads or ranks. NaN values (empty
+/// windows) are skipped point by point. Optionally keeps each realization, which the
+/// jackknife uncertainty of central_dip needs.
+class EnsembleProfile {
+ public:
+  explicit EnsembleProfile(std::vector<double> coord, bool keep_realizations = true)
+      : coord_(std::move(coord)),
+        n_(coord_.size(), 0),
+        mean_(coord_.size(), 0.0),
+        m2_(coord_.size(), 0.0),
+        keep_(keep_realizations) {}
+
+  void add(std::span<const double> values) {
+    require(values.size() == coord_.size(), "EnsembleProfile: a realization has ",
+            values.size(), " values, the profile ", coord_.size(), " points");
+    for (std::size_t k = 0; k < values.size(); ++k) {
+      if (!std::isfinite(values[k])) continue;
+      ++n_[k];
+      const double d = values[k] - mean_[k];
+      mean_[k] += d / static_cast<double>(n_[k]);
+      m2_[k] += d * (values[k] - mean_[k]);
+    }
+    ++realizations_;
+    if (keep_) kept_.emplace_back(values.begin(), values.end());
+  }
+  void add(const Profile& p) {
+    require(p.coord == coord_, "EnsembleProfile: a realization is sampled at other coordinates");
+    add(p.value);
+  }
+  void merge(const EnsembleProfile& o) {
+    require(o.coord_ == coord_, "EnsembleProfile::merge: profiles are sampled at different coordinates");
+    for (std::size_t k = 0; k < coord_.size(); ++k) {
+      if (o.n_[k] == 0) continue;
+      const double na = static_cast<double>(n_[k]), nb = static_cast<double>(o.n_[k]);
+      const double d = o.mean_[k] - mean_[k], n = na + nb;
+      mean_[k] += d * nb / n;
+      m2_[k] += o.m2_[k] + d * d * na * nb / n;
+      n_[k] += o.n_[k];
+    }
+    realizations_ += o.realizations_;
+    keep_ = keep_ && o.keep_;
+    if (keep_) kept_.insert(kept_.end(), o.kept_.begin(), o.kept_.end());
+    else kept_.clear();
+  }
+
+  const std::vector<double>& coord() const { return coord_; }
+  std::size_t realizations() const { return realizations_; }
+  const std::vector<std::size_t>& count() const { return n_; }
+  std::vector<double> mean() const {
+    std::vector<double> m(mean_);
+    for (std::size_t k = 0; k < m.size(); ++k)
+      if (n_[k] == 0) m[k] = k_no_sample;
+    return m;
+  }
+  /// Standard error of the mean per point, sqrt(s² / n); NaN with fewer than 2 values.
+  std::vector<double> standard_error() const {
+    std::vector<double> e(coord_.size(), k_no_sample);
+    for (std::size_t k = 0; k < e.size(); ++k)
+      if (n_[k] >= 2) {
+        const double n = static_cast<double>(n_[k]);
+        e[k] = std::sqrt(m2_[k] / (n - 1) / n);
+      }
+    return e;
+  }
+  bool keeps_realizations() const { return keep_; }
+  const std::vector<std::vector<double>>& kept() const { return kept_; }
+
+ private:
+  std::vector<double> coord_;
+  std::vector<std::size_t> n_;
+  std::vector<double> mean_, m2_;
+  std::size_t realizations_ = 0;
+  bool keep_;
+  std::vector<std::vector<double>> kept_;
+};
+
+/// The central dip of a base-stress profile as a number (docs/random-walk.md):
+/// dip = (σ_peak - σ_centre) / σ_peak, σ_centre the mean profile at the point nearest the
+/// axis, σ_peak its maximum. 0: the maximum is under the apex (no dip). The standard error
+/// is the jackknife over realizations (the dip is a nonlinear function of the mean).
+struct CentralDip {
+  double dip = k_no_sample;
+  double standard_error = k_no_sample;
+  double centre_value = k_no_sample, centre_coord = k_no_sample;
+  double peak_value = k_no_sample, peak_coord = k_no_sample;
+  std::size_t realizations = 0;
+  /// dip / standard_error: "a dip exists" at, say, > 3.
+  double significance() const { return dip / standard_error; }
+};
+
+namespace detail {
+inline CentralDip dip_of(const std::vector<double>& coord, const std::vector<double>& m) {
+  CentralDip d;
+  std::size_t c = coord.size();
+  for (std::size_t k = 0; k < coord.size(); ++k)
+    if (std::isfinite(m[k]) && (c == coord.size() || std::abs(coord[k]) < std::abs(coord[c]))) c = k;
+  std::size_t p = coord.size();
+  for (std::size_t k = 0; k < coord.size(); ++k)
+    if (std::isfinite(m[k]) && (p == coord.size() || m[k] > m[p])) p = k;
+  if (c == coord.size()) return d;
+  d.centre_value = m[c];
+  d.centre_coord = coord[c];
+  d.peak_value = m[p];
+  d.peak_coord = coord[p];
+  d.dip = (m[p] - m[c]) / m[p];
+  return d;
+}
+}  // namespace detail
+
+inline CentralDip central_dip(const EnsembleProfile& e) {
+  require(e.keeps_realizations(), "central_dip: the EnsembleProfile must keep its "
+          "realizations (construct it with keep_realizations = true) for the jackknife");
+  const std::size_t n = e.realizations();
+  require(n >= 2, "central_dip: needs at least 2 realizations for an uncertainty, got ", n);
+  const auto& coord = e.coord();
+  CentralDip d = detail::dip_of(coord, e.mean());
+  d.realizations = n;
+  // Jackknife: the dip of each leave-one-out mean.
+  std::vector<double> sum(coord.size(), 0.0);
+  std::vector<std::size_t> cnt(coord.size(), 0);
+  for (const auto& r : e.kept())
+    for (std::size_t k = 0; k < coord.size(); ++k)
+      if (std::isfinite(r[k])) {
+        sum[k] += r[k];
+        ++cnt[k];
+      }
+  std::vector<double> loo(coord.size());
+  std::vector<double> dips;
+  dips.reserve(n);
+  for (const auto& r : e.kept()) {
+    for (std::size_t k = 0; k < coord.size(); ++k) {
+      const bool has = std::isfinite(r[k]);
+      const std::size_t m = cnt[k] - (has ? 1 : 0);
+      loo[k] = m == 0 ? k_no_sample : (sum[k] - (has ? r[k] : 0.0)) / static_cast<double>(m);
+    }
+    dips.push_back(detail::dip_of(coord, loo).dip);
+  }
+  double mean = 0;
+  for (double x : dips) mean += x / static_cast<double>(n);
+  double ss = 0;
+  for (double x : dips) ss += (x - mean) * (x - mean);
+  d.standard_error = std::sqrt(ss * static_cast<double>(n - 1) / static_cast<double>(n));
+  return d;
+}
+
+// ---- Silos -------------------------------------------------------------------------
+
+/// Height of the free surface: the mean, over lateral columns of width d_p (2D) or
+/// d_p × d_p (3D) that hold bulk particles, of the highest particle top in the column.
+template <int D>
+double free_surface_height(const ContactNetwork<D>& net, double d_p = k_paper_diameter) {
+  require(d_p > 0, "free_surface_height: d_p must be > 0");
+  const GravityFrame<D> f(net.gravity_direction);
+  std::map<std::pair<long, long>, double> top;
+  for (std::size_t i = 0; i < net.size(); ++i) {
+    if (net.role[i] != Role::bulk) continue;
+    const Lateral<D> u = f.lateral(net.position[i]);
+    const std::pair<long, long> key{std::lround(std::floor(u[0] / d_p)),
+                                    D == 3 ? std::lround(std::floor(u[D - 2] / d_p)) : 0L};
+    const double t = f.height(net.position[i]) + net.radius[i];
+    auto [it, fresh] = top.emplace(key, t);
+    if (!fresh) it->second = std::max(it->second, t);
+  }
+  require(!top.empty(), "free_surface_height: the network has no bulk particle");
+  double s = 0;
+  for (const auto& [key, t] : top) s += t;
+  return s / static_cast<double>(top.size());
+}
+
+struct SiloProfileOptions {
+  double d_p = k_paper_diameter;
+  double bin = 5.0;  // depth bin, in d_p (Supp. Note 2 §4.1c)
+  /// Height of the free surface; NaN: free_surface_height(net, d_p).
+  double free_surface = k_no_sample;
+};
+
+/// Depth profiles of a silo, each over the total bulk weight T_W.
+struct SiloProfile {
+  std::vector<double> depth;           // bin centres below the free surface, m
+  std::vector<std::size_t> contacts;   // contacts (with at least one bulk side) per bin
+  std::vector<double> mean_fn;         // DEM: mean F_n per contact / T_W
+  std::vector<double> mean_rw;         // RW: mean F^RW per contact / T_W (empty without RW)
+  std::vector<double> wall_load_dem;   // DEM: load along ĝ carried by walls in the bin / T_W
+  std::vector<double> wall_load_rw;    // RW: load absorbed by walls in the bin / T_W
+  double free_surface = k_no_sample;
+  double total_weight = 0;
+};
+
+/// Silo profiles (SPEC §6): contacts binned by the depth of their contact point. The wall
+/// load counts contacts of bulk grains with Role::wall particles and planes: DEM, the
+/// component along ĝ of the force on the wall side (friction makes it nonzero on vertical
+/// walls); RW, the contact's F^RW. `rw_contact_load` may be empty.
+template <int D>
+SiloProfile silo_profile(const ContactNetwork<D>& net, std::span<const double> rw_contact_load,
+                         const SiloProfileOptions& o = {}) {
+  require(rw_contact_load.empty() || rw_contact_load.size() == net.contacts.size(),
+          "silo_profile: rw_contact_load has ", rw_contact_load.size(), " entries, the network ",
+          net.contacts.size(), " contacts (pass RandomWalkResult::contact_load, or nothing)");
+  require(o.d_p > 0 && o.bin > 0, "SiloProfileOptions: d_p and bin must be > 0");
+  SiloProfile p;
+  p.total_weight = net.total_weight(Role::bulk);
+  require(p.total_weight > 0, "silo_profile: the network has no bulk weight (T_W = 0)");
+  p.free_surface = std::isnan(o.free_surface) ? free_surface_height(net, o.d_p) : o.free_surface;
+  const GravityFrame<D> f(net.gravity_direction);
+  const double bin = o.bin * o.d_p;
+  const bool rw = !rw_contact_load.empty();
+  auto grow = [&](std::size_t k) {
+    if (k < p.depth.size()) return;
+    const std::size_t n = k + 1;
+    for (std::size_t j = p.depth.size(); j < n; ++j) p.depth.push_back((j + 0.5) * bin);
+    p.contacts.resize(n, 0);
+    p.mean_fn.resize(n, 0.0);
+    p.wall_load_dem.resize(n, 0.0);
+    if (rw) {
+      p.mean_rw.resize(n, 0.0);
+      p.wall_load_rw.resize(n, 0.0);
+    }
+  };
+  for (std::size_t c = 0; c < net.contacts.size(); ++c) {
+    const auto& k = net.contacts[c];
+    const auto a = static_cast<std::size_t>(k.a);
+    const bool a_bulk = net.role[a] == Role::bulk;
+    const bool b_bulk = !k.with_plane() && net.role[static_cast<std::size_t>(k.b)] == Role::bulk;
+    if (!a_bulk && !b_bulk) continue;
+    const Vec<D> point = net.position[a] + (net.radius[a] - 0.5 * k.overlap) * k.normal;
+    const double depth = std::max(0.0, p.free_surface - f.height(point));
+    const auto bi = static_cast<std::size_t>(depth / bin);
+    grow(bi);
+    ++p.contacts[bi];
+    p.mean_fn[bi] += k.fn;
+    if (rw) p.mean_rw[bi] += rw_contact_load[c];
+    // Which side is a wall (if any): the plane, or a Role::wall particle.
+    double on_wall = 0;
+    bool wall = false;
+    if (k.with_plane()) {
+      wall = net.planes[static_cast<std::size_t>(k.plane_index())].role == Role::wall;
+      on_wall = k.force_on_b().dot(net.gravity_direction);
+    } else if (net.role[static_cast<std::size_t>(k.b)] == Role::wall) {
+      wall = true;
+      on_wall = k.force_on_b().dot(net.gravity_direction);
+    } else if (net.role[a] == Role::wall) {
+      wall = true;
+      on_wall = k.force_on_a().dot(net.gravity_direction);
+    }
+    if (wall) {
+      p.wall_load_dem[bi] += on_wall;
+      if (rw) p.wall_load_rw[bi] += rw_contact_load[c];
+    }
+  }
+  for (std::size_t j = 0; j < p.depth.size(); ++j) {
+    const double n = static_cast<double>(p.contacts[j]);
+    p.mean_fn[j] = n > 0 ? p.mean_fn[j] / n / p.total_weight : k_no_sample;
+    p.wall_load_dem[j] /= p.total_weight;
+    if (rw) {
+      p.mean_rw[j] = n > 0 ? p.mean_rw[j] / n / p.total_weight : k_no_sample;
+      p.wall_load_rw[j] /= p.total_weight;
+    }
+  }
+  return p;
+}
+
+// ---- Janssen fit ---------------------------------------------------------------------
+
+enum class JanssenSaturation {
+  saturated,       // max depth >= 3 λ: the data reach 95 % of σ_∞
+  partial,         // λ <= max depth < 3 λ
+  not_saturating,  // max depth < λ (or λ at the search bound): near-linear growth
+};
+
+/// σ(z) = σ_∞ (1 - exp(-z/λ)) fitted by least squares.
+struct JanssenFit {
+  double sigma_inf = k_no_sample, lambda = k_no_sample;
+  double sigma_inf_error = k_no_sample, lambda_error = k_no_sample;  // from the Gauss-Newton covariance
+  double initial_slope = k_no_sample;  // σ_∞ / λ: well determined even without saturation
+  double rms_residual = k_no_sample;
+  double max_depth = k_no_sample;
+  std::size_t points = 0;
+  bool lambda_at_bound = false;  // the best λ is the search's upper end (1000 × max depth)
+  JanssenSaturation saturation = JanssenSaturation::not_saturating;
+};
+
+/// Least-squares Janssen fit. For fixed λ the best σ_∞ is closed-form (linear), so the fit
+/// is a 1D minimisation over log λ: a scan of [1e-3, 1e3] × max depth, then golden-section
+/// refinement: no starting guess, no local minimum traps. Optional per-point standard
+/// errors weight the fit. Non-finite points are skipped.
+inline JanssenFit fit_janssen(std::span<const double> z, std::span<const double> sigma,
+                              std::span<const double> sigma_error = {}) {
+  require(z.size() == sigma.size() && (sigma_error.empty() || sigma_error.size() == z.size()),
+          "fit_janssen: depth, sigma and error arrays differ in length");
+  std::vector<double> zz, yy, ww;
+  for (std::size_t i = 0; i < z.size(); ++i) {
+    const double w = sigma_error.empty() ? 1.0 : 1.0 / (sigma_error[i] * sigma_error[i]);
+    if (std::isfinite(z[i]) && std::isfinite(sigma[i]) && std::isfinite(w) && z[i] >= 0) {
+      zz.push_back(z[i]);
+      yy.push_back(sigma[i]);
+      ww.push_back(w);
+    }
+  }
+  JanssenFit fit;
+  fit.points = zz.size();
+  require(fit.points >= 3, "fit_janssen: needs at least 3 finite points, got ", fit.points);
+  fit.max_depth = *std::max_element(zz.begin(), zz.end());
+  require(fit.max_depth > 0, "fit_janssen: all depths are 0");
+  // Residual and closed-form σ_∞ at a given λ.
+  auto at = [&](double lambda) {
+    double a = 0, b = 0, c = 0;
+    for (std::size_t i = 0; i < zz.size(); ++i) {
+      const double f = -std::expm1(-zz[i] / lambda);
+      a += ww[i] * f * f;
+      b += ww[i] * f * yy[i];
+      c += ww[i] * yy[i] * yy[i];
+    }
+    return std::pair{a > 0 ? b / a : 0.0, a > 0 ? c - b * b / a : c};
+  };
+  const double lo = std::log(1e-3 * fit.max_depth), hi = std::log(1e3 * fit.max_depth);
+  constexpr int k_scan = 400;
+  int best = 0;
+  double best_s = HUGE_VAL;
+  for (int k = 0; k <= k_scan; ++k) {
+    const double s = at(std::exp(lo + (hi - lo) * k / k_scan)).second;
+    if (s < best_s) {
+      best_s = s;
+      best = k;
+    }
+  }
+  fit.lambda_at_bound = best == k_scan;
+  double a = lo + (hi - lo) * std::max(0, best - 1) / k_scan;
+  double b = lo + (hi - lo) * std::min(k_scan, best + 1) / k_scan;
+  const double r = (std::sqrt(5.0) - 1) / 2;
+  double x1 = b - r * (b - a), x2 = a + r * (b - a);
+  double f1 = at(std::exp(x1)).second, f2 = at(std::exp(x2)).second;
+  for (int it = 0; it < 100 && b - a > 1e-12; ++it) {
+    if (f1 < f2) {
+      b = x2;
+      x2 = x1;
+      f2 = f1;
+      x1 = b - r * (b - a);
+      f1 = at(std::exp(x1)).second;
+    } else {
+      a = x1;
+      x1 = x2;
+      f1 = f2;
+      x2 = a + r * (b - a);
+      f2 = at(std::exp(x2)).second;
+    }
+  }
+  fit.lambda = std::exp(0.5 * (a + b));
+  const auto [sinf, s] = at(fit.lambda);
+  fit.sigma_inf = sinf;
+  fit.initial_slope = sinf / fit.lambda;
+  // Covariance s²(JᵀWJ)⁻¹ with J = (∂σ/∂σ_∞, ∂σ/∂λ), s² the weighted residual per degree
+  // of freedom (so the errors are right even if the given point errors are off by a factor).
+  double n11 = 0, n12 = 0, n22 = 0, rss = 0;
+  for (std::size_t i = 0; i < zz.size(); ++i) {
+    const double e = std::exp(-zz[i] / fit.lambda), f = -std::expm1(-zz[i] / fit.lambda);
+    const double j1 = f, j2 = -sinf * zz[i] / (fit.lambda * fit.lambda) * e;
+    n11 += ww[i] * j1 * j1;
+    n12 += ww[i] * j1 * j2;
+    n22 += ww[i] * j2 * j2;
+    const double res = yy[i] - sinf * f;
+    rss += res * res;
+  }
+  const double s2 = std::max(s, 0.0) / static_cast<double>(fit.points - 2);
+  const double det = n11 * n22 - n12 * n12;
+  if (det > 0) {
+    fit.sigma_inf_error = std::sqrt(s2 * n22 / det);
+    fit.lambda_error = std::sqrt(s2 * n11 / det);
+  }
+  fit.rms_residual = std::sqrt(rss / static_cast<double>(fit.points));
+  const double ratio = fit.max_depth / fit.lambda;
+  fit.saturation = fit.lambda_at_bound || ratio < 1 ? JanssenSaturation::not_saturating
+                   : ratio < 3                      ? JanssenSaturation::partial
+                                                    : JanssenSaturation::saturated;
+  return fit;
+}
+
+}  // namespace grainline::analysis
