@@ -10,3 +10,4 @@
 #include "grainline/analysis/gravity_frame.hpp"
 #include "grainline/analysis/random_walk.hpp"
 #include "grainline/analysis/profiles.hpp"
+#include "grainline/analysis/drift_diffusion.hpp"

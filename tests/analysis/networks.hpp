@@ -128,11 +128,13 @@ ContactNetwork<D> pascal_lattice(int m, bool all_weighted = false,
 
 /// Random layered network: `layers` rows of `per_row` particles at random lateral positions
 /// in [0, width) (x and, in 3D, y), heights (layers - j) + U(-0.2, 0.2); each particle rests
-/// on 1-3 particles of the next row (nearest first) and touches a random neighbour in its
-/// own row (a nearly horizontal contact, which counts for the higher one). The last row is
-/// the base. Weights in [0.5, 1.5].
+/// on 1-3 particles of the next row (nearest first) and, with probability `long_links`,
+/// is linked to a random other particle of its own row (a long, nearly horizontal link
+/// that counts for the higher one: a stress test of the walk, not a packing). The last row
+/// is the base. Weights in [0.5, 1.5].
 template <int D>
-ContactNetwork<D> random_layers(int layers, int per_row, double width, std::uint64_t seed) {
+ContactNetwork<D> random_layers(int layers, int per_row, double width, std::uint64_t seed,
+                                double long_links = 0.3) {
   ContactNetwork<D> net;
   Rng rng(seed);
   std::vector<std::vector<int>> row(layers);
@@ -155,7 +157,7 @@ ContactNetwork<D> random_layers(int layers, int per_row, double width, std::uint
       for (int s = 0; s < want; ++s)
         connect(net, a, by_distance[s].second, rng.uniform(0.1, 2.0));
       const int other = row[j][rng.below(static_cast<std::uint64_t>(per_row))];
-      if (other != a && rng.uniform() < 0.3) connect(net, a, other, rng.uniform(0.1, 2.0));
+      if (other != a && rng.uniform() < long_links) connect(net, a, other, rng.uniform(0.1, 2.0));
     }
   return net;
 }
