@@ -512,8 +512,10 @@ RandomWalkResult random_walk_monte_carlo(const ContactNetwork<D>& net, const Dow
         }
         std::uint32_t k = b;
         if (e - b > 1) {
+          // The first step whose cumulative probability exceeds u, counted without a
+          // data-dependent branch (the choice is random, so a branch mispredicts).
           const double u = rng.uniform();
-          while (k + 1 < e && u >= st[k].cumulative) ++k;
+          for (std::uint32_t j = b; j + 1 < e; ++j) k += u >= st[j].cumulative ? 1u : 0u;
         }
         ++t.steps;
         const auto c = static_cast<std::size_t>(st[k].contact);
