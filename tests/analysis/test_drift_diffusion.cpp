@@ -266,3 +266,61 @@ TEST_CASE("Continuum: on a disordered layered network it reproduces the RW's bas
   CHECK(cmp.distance_unsmoothed > cmp.distance);
   CHECK(std::abs(cmp.solution.balance()) < 1e-12 * net.total_weight());
 }
+
+TEST_CASE("Continuum: in 3D, ensemble-estimated v and D reproduce the ensemble RW spread of a central load") {
+  // Six random layered 3D networks (20 rows of 400 particles over 20 x 20); only top-row
+  // particles within 3 of the centre carry weight, so the base spread is transport alone.
+  // v, D merged over the ensemble on one grid (as the paper's fields are ensemble
+  // averages); the RW base loads averaged likewise. Measured over 5 such ensembles:
+  // variance ratio 0.99-1.05, means within 0.3 cells. Bands: 10 % and 0.6 cells.
+  ContinuumGrid<3> grid;
+  grid.origin = Lateral<3>(-3, -3);
+  grid.cells = {26, 26};
+  grid.top = 19.2;  // the highest a top-row centre can be
+  grid.layers = 21;
+  TransitionStatistics<3> stats(grid);
+  std::vector<double> rw(grid.lateral_cells(), 0.0);
+  std::vector<PointSource<3>> sources;
+  const int ensemble = 6;
+  double base_depth = 0, nbase = 0;
+  for (int e = 0; e < ensemble; ++e) {
+    auto net = test::random_layers<3>(20, 400, 20.0, 1000 + static_cast<std::uint64_t>(e), 0.0);
+    for (std::size_t i = 0; i < net.size(); ++i) {
+      const Vec3& x = net.position[i];
+      if (net.role[i] == Role::bulk && !(i < 400 && std::hypot(x[0] - 10, x[1] - 10) < 3)) net.weight[i] = 0;
+    }
+    const DownwardGraph<3> g(net);
+    stats.add(net, g);
+    const auto r = random_walk_exact(net, g);
+    const GravityFrame<3> f(net.gravity_direction);
+    for (std::size_t i = 0; i < net.size(); ++i) {
+      if (net.role[i] == Role::bulk && net.weight[i] > 0)
+        sources.push_back({f.lateral(net.position[i]), grid.top - f.height(net.position[i]), net.weight[i] / ensemble});
+      if (net.role[i] == Role::base) {
+        base_depth += grid.top - f.height(net.position[i]);
+        ++nbase;
+        const double load = r.boundary_load[i] / ensemble;
+        grid.deposit(f.lateral(net.position[i]), [&](std::size_t c, double s) { rw[c] += s * load; });
+      }
+    }
+  }
+  const auto sol = solve_drift_diffusion(stats.field(), sources, base_depth / nbase);
+  auto moments = [&](const std::vector<double>& w) {
+    double t = 0, var = 0;
+    Lateral<3> m = Lateral<3>::Zero();
+    for (std::size_t c = 0; c < w.size(); ++c) {
+      t += w[c];
+      m += w[c] * grid.centre(c);
+    }
+    m /= t;
+    for (std::size_t c = 0; c < w.size(); ++c) var += w[c] / t * (grid.centre(c) - m).squaredNorm();
+    return std::pair{m, var};
+  };
+  const auto [mc, vc] = moments(sol.base);
+  const auto [mr, vr] = moments(rw);
+  CAPTURE(vc);
+  CAPTURE(vr);
+  CHECK(vc == doctest::Approx(vr).epsilon(0.10));
+  CHECK((mc - mr).norm() < 0.6);
+  CHECK(std::abs(sol.balance()) < 1e-12 * sol.source_weight);
+}
