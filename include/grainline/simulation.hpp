@@ -777,7 +777,8 @@ class Simulation {
     if constexpr (k_has_state) {
       std::vector<State> st(fresh.pair_count());
       if (built_) {
-        const std::size_t n = p_.size();
+        // Particles added since the last build (appended) have no old rows.
+        const std::size_t n = std::min(p_.size(), pairs_.row.size() - 1);
         for (std::size_t i = 0; i < n; ++i) {
           std::uint32_t a = pairs_.row[i], ae = pairs_.row[i + 1];
           for (std::uint32_t b = fresh.row[i]; b < fresh.row[i + 1]; ++b) {
@@ -824,7 +825,9 @@ class Simulation {
     std::vector<Entry> e;
     e.reserve(pairs_.pair_count());
     const bool periodic = !pairs_.image.empty();
-    for (std::uint32_t i = 0; i < n_old; ++i)
+    // Particles appended since the last build have no rows yet.
+    const std::uint32_t rows_old = static_cast<std::uint32_t>(std::min<std::size_t>(n_old, pairs_.row.size() - 1));
+    for (std::uint32_t i = 0; i < rows_old; ++i)
       for (std::uint32_t q = pairs_.row[i]; q < pairs_.row[i + 1]; ++q) {
         const auto ni = new_of[i], nj = new_of[pairs_.partner[q]];
         if (ni < 0 || nj < 0) continue;
@@ -855,7 +858,7 @@ class Simulation {
     refresh_coefficients();
     std::vector<Vec<D>> xb;
     xb.reserve(n);
-    for (auto k : keep) xb.push_back(x_build_[k]);
+    for (std::size_t q = 0; q < n; ++q) xb.push_back(keep[q] < x_build_.size() ? x_build_[keep[q]] : p_.x[q]);
     x_build_.swap(xb);
   }
 

@@ -109,7 +109,7 @@ Deposit<2, BoxRegion<2>, Law> make_pile_2d(const PileConfig& c) {
   const double d = c.d;
   const double R = expected_heap_radius(2, c.source, c.particles);
   const double hw = c.base_half_width > 0 ? c.base_half_width : 1.25 * R + 10;
-  BoxRegion<2> region;
+  BoxRegion<2> region{Vec2::Zero(), Vec2::Zero()};
   double fraction = 0.2;
   switch (c.source) {
     case PileSource::narrow_a: region = {Vec2(-5 * d, 60 * d), Vec2(5 * d, 110 * d)}; break;

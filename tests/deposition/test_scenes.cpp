@@ -1,0 +1,90 @@
+// Small versions of the paper's scenes: they pour, settle, conserve mass, and have sane
+// shapes; silo walls carry the tangential forces their kind implies.
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include "grainline/analysis/pile_metrics.hpp"
+#include "grainline/deposition/scenes.hpp"
+
+using namespace grainline;
+using namespace grainline::deposition;
+
+TEST_CASE("2D narrow-source (b) pile (400 particles): settles, conserves mass, angle of repose in 8-30 degrees") {
+  // Source (b) (10 x 10 d_p at 45 d_p): source (a) drops grains from up to 110 d_p, and on
+  // a pile only a few layers high those impacts dig a crater (measured: 7 deg at 600
+  // grains); the paper's piles are 10-20 times larger.
+  PileConfig c;
+  c.particles = 400;
+  c.source = PileSource::narrow_b;
+  c.seed = 3;
+  auto dep = make_pile_2d(c);
+  const auto r = pour_and_settle(dep.sim, dep.inserter);
+  CHECK(r.reason == StopReason::settled);
+  CHECK(r.ke_per_particle < 1e-12);
+  CHECK(r.poured == 400);
+  CHECK(r.resting + r.removed == r.poured);  // poured = resting + counted leavers
+  const auto net = dep.sim.network();
+  const auto s = analysis::pile_shape(net, dep.base_top, c.d);
+  MESSAGE("H_P = ", s.height / c.d, " d_p, R_P = ", s.radius / c.d, " d_p, angle = ", s.angle_deg,
+          " deg, core packing ", s.core_packing, ", Z = ", s.coordination);
+  // The paper's 2D piles have 14.6-18.6 deg at ~6000 particles (Supp. Tables 1, 5); a
+  // 400-particle pile is 6-8 layers high, its apex and foot are a particle or two off, so
+  // its angle is allowed a wide band around that: 8-30 deg (measured: 12 deg). A
+  // frictional pile outside it means broken friction (near 0) or broken contacts (steep).
+  CHECK(s.angle_deg > 8);
+  CHECK(s.angle_deg < 30);
+  // Random 2D packings of polydisperse discs: 0.75-0.86; mean coordination 3-4.5.
+  CHECK(s.core_packing > 0.7);
+  CHECK(s.core_packing < 0.9);
+  CHECK(s.coordination > 2.5);
+  CHECK(s.coordination < 4.5);
+}
+
+TEST_CASE("2D silo: the fill height matches N, the width and a packing fraction of 0.82 +- 10 %") {
+  SiloConfig c;
+  c.width = 10;
+  c.particles = 250;
+  c.seed = 2;
+  auto dep = make_silo_2d(c);
+  PourOptions o;
+  o.ke_per_particle = 1e-10;  // enough to measure a height
+  const auto r = pour_and_settle(dep.sim, dep.inserter, o);
+  CHECK(r.removed == 0);
+  const auto net = dep.sim.network();
+  const double h = analysis::fill_height(net, dep.base_top, c.d) / c.d;
+  const double expected = silo_height_for_particles(2, c.width, 0, c.particles, c.sizes, c.d);
+  MESSAGE("fill height ", h, " d_p, expected ", expected, " d_p");
+  CHECK(h == doctest::Approx(expected).epsilon(0.1));
+}
+
+TEST_CASE("2D silo walls: frictionless planes carry no tangential force, rough walls do") {
+  auto tangential_on_walls = [](SiloWalls w) {
+    SiloConfig c;
+    c.width = 8;
+    c.particles = 120;
+    c.walls = w;
+    auto dep = make_silo_2d(c);
+    PourOptions o;
+    o.ke_per_particle = 1e-9;
+    pour_and_settle(dep.sim, dep.inserter, o);
+    const auto net = dep.sim.network();
+    double ft = 0, fn = 0;
+    for (const auto& k : net.contacts) {
+      const bool on_wall = k.with_plane() ? net.planes[k.plane_index()].role == Role::wall
+                                          : net.role[k.b] == Role::wall || net.role[k.a] == Role::wall;
+      if (!on_wall) continue;
+      ft += k.ft.norm();
+      fn += k.fn;
+    }
+    return std::pair{ft, fn};
+  };
+  const auto [ft0, fn0] = tangential_on_walls(SiloWalls::smooth_frictionless);
+  CHECK(fn0 > 0);
+  CHECK(ft0 == 0.0);
+  const auto [ft1, fn1] = tangential_on_walls(SiloWalls::rough);
+  CHECK(fn1 > 0);
+  CHECK(ft1 > 0.05 * fn1);
+  const auto [ft2, fn2] = tangential_on_walls(SiloWalls::smooth_frictional);
+  CHECK(ft2 > 0.05 * fn2);
+}
