@@ -20,6 +20,10 @@ find_package(nanoflann REQUIRED)
 find_package(Threads REQUIRED)
 find_package(OpenMP COMPONENTS CXX)
 
+# GNUInstallDirs before the target: its INSTALL_INTERFACE include dir reads
+# CMAKE_INSTALL_INCLUDEDIR, which is empty until this is included.
+include(GNUInstallDirs)
+
 add_library(grainline INTERFACE)
 add_library(grainline::grainline ALIAS grainline)
 target_compile_features(grainline INTERFACE cxx_std_20)
@@ -39,7 +43,6 @@ if(GRAINLINE_NATIVE)
   target_compile_options(grainline_warnings INTERFACE -march=native)
 endif()
 
-include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(TARGETS grainline EXPORT grainlineTargets)
 install(DIRECTORY include/grainline DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
