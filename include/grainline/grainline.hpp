@@ -7,3 +7,8 @@
 #include "grainline/core/vec.hpp"
 #include "grainline/neighbor/kdtree.hpp"
 #include "grainline/analysis/contact_network.hpp"
+#include "grainline/analysis/contact_detection.hpp"
+#include "grainline/analysis/r_vector.hpp"
+#include "grainline/analysis/field.hpp"
+#include "grainline/analysis/displacement.hpp"
+#include "grainline/analysis/streamline.hpp"
