@@ -12,3 +12,4 @@
 #include "grainline/analysis/field.hpp"
 #include "grainline/analysis/displacement.hpp"
 #include "grainline/analysis/streamline.hpp"
+#include "grainline/io/lammps_dump.hpp"
