@@ -13,3 +13,5 @@
 #include "grainline/analysis/displacement.hpp"
 #include "grainline/analysis/streamline.hpp"
 #include "grainline/io/lammps_dump.hpp"
+#include "grainline/io/csv.hpp"
+#include "grainline/io/vtk.hpp"
