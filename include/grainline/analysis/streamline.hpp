@@ -208,11 +208,19 @@ struct Direction {
   Vec<G> d = Vec<G>::Zero();
 };
 
+}  // namespace detail
+
+/// Traces lines on one sampler (kept by reference: it must outlive the tracer) with one
+/// set of options. Reusing a tracer for many lines reuses its scratch buffer: each line
+/// gets an exactly sized vector of points, and long lines do not each grow a fresh buffer
+/// through the allocator's large-block (mmap) sizes, which costs page faults per line.
 template <int G, class Sampler>
-class Tracer {
+class StreamlineTracer {
  public:
-  Tracer(const Sampler& sampler, const TraceOptions& opt) : s_(sampler), o_(opt) {
-    const double scale = sampler_length_scale(s_);
+  using Dir = detail::Direction<G>;
+
+  StreamlineTracer(const Sampler& sampler, const TraceOptions& opt = {}) : s_(sampler), o_(opt) {
+    const double scale = detail::sampler_length_scale(s_);
     h0_ = o_.step > 0 ? o_.step : 0.2 * scale;
     require(std::isfinite(h0_) && h0_ > 0,
             "trace_streamline: TraceOptions::step must be > 0 (the sampler has no "
@@ -230,14 +238,23 @@ class Tracer {
     p_ = order(o_.scheme);
   }
 
-  Streamline<G> trace(const Vec<G>& seed) {
+  Streamline<G> trace(const Vec<G>& seed) { return trace(seed, o_.max_length); }
+
+  /// Traces one line with its own length limit (e.g. one revolution of a circle).
+  Streamline<G> trace(const Vec<G>& seed, double max_length) {
+    require(max_length > 0, "trace_streamline: max_length must be > 0");
     Streamline<G> line;
     evals_ = 0;
-    line.points.push_back(seed);
-    Direction<G> d0 = direction(seed);
+    points_.clear();
+    points_.push_back(seed);
+    auto finish = [&] {
+      line.points.assign(points_.begin(), points_.end());
+      line.evaluations = evals_;
+    };
+    Dir d0 = direction(seed);
     if (!d0.ok) {
       line.reason = d0.reason;
-      line.evaluations = evals_;
+      finish();
       return line;
     }
     Vec<G> x = seed;
@@ -247,14 +264,14 @@ class Tracer {
       d0 = a.dn;
       line.length += ht;
       ++line.steps;
-      line.points.push_back(x);
+      points_.push_back(x);
     };
     for (;;) {
       if (line.steps >= o_.max_steps) {
         line.reason = StopReason::max_steps;
         break;
       }
-      const double remaining = o_.max_length - line.length;
+      const double remaining = max_length - line.length;
       // Reached, up to the round-off of summing the steps (no sliver step of 1e-16).
       if (!(remaining > 1e-9 * h0_)) {
         line.reason = StopReason::max_length;
@@ -286,7 +303,7 @@ class Tracer {
       }
       if (stopped) break;
     }
-    line.evaluations = evals_;
+    finish();
     return line;
   }
 
@@ -300,10 +317,10 @@ class Tracer {
     StopReason why = StopReason::left_grid;
     double err = 0;
     Vec<G> xn = Vec<G>::Zero();
-    Direction<G> dn;
+    Dir dn;
   };
 
-  Attempt attempt(const Vec<G>& x, const Direction<G>& d0, double h) {
+  Attempt attempt(const Vec<G>& x, const Dir& d0, double h) {
     Attempt a;
     if (o_.adaptive) doubled_step(x, d0, h, a);
     else step(x, d0, h, a.xn, a);
@@ -325,9 +342,9 @@ class Tracer {
     return std::clamp(0.9 * std::pow(tol_ / err, 1.0 / (p_ + 1)), 0.2, 2.0);
   }
 
-  Direction<G> direction(const Vec<G>& x) {
+  Dir direction(const Vec<G>& x) {
     ++evals_;
-    Direction<G> out;
+    Dir out;
     const FieldSample<G> s = s_(x);
     if (s.status == SampleStatus::outside) {
       out.reason = StopReason::left_grid;
@@ -348,7 +365,7 @@ class Tracer {
   }
 
   // A stage direction, checked: false (and `a` says why) when there is none or it turned.
-  bool stage(const Vec<G>& p, const Vec<G>& k1, Direction<G>& k, Attempt& a) {
+  bool stage(const Vec<G>& p, const Vec<G>& k1, Dir& k, Attempt& a) {
     k = direction(p);
     if (!k.ok) {
       a.ok = false;
@@ -363,13 +380,13 @@ class Tracer {
   }
 
   // One step of the scheme from x (direction there: d0) of length h.
-  void step(const Vec<G>& x, const Direction<G>& d0, double h, Vec<G>& xn, Attempt& a) {
+  void step(const Vec<G>& x, const Dir& d0, double h, Vec<G>& xn, Attempt& a) {
     const Vec<G>& k1 = d0.d;
     if (o_.scheme == Scheme::euler) {
       xn = x + h * k1;
       return;
     }
-    Direction<G> k2, k3, k4;
+    Dir k2, k3, k4;
     if (!stage(x + 0.5 * h * k1, k1, k2, a)) return;
     if (o_.scheme == Scheme::rk2) {
       xn = x + h * k2.d;
@@ -382,13 +399,13 @@ class Tracer {
 
   // Step doubling: the result of two half steps, with Richardson's estimate of the local
   // error of the full step, |x_half,half - x_full| / (2^p - 1).
-  void doubled_step(const Vec<G>& x, const Direction<G>& d0, double h, Attempt& a) {
+  void doubled_step(const Vec<G>& x, const Dir& d0, double h, Attempt& a) {
     Vec<G> full, mid;
     step(x, d0, h, full, a);
     if (!a.ok || a.turned) return;
     step(x, d0, h / 2, mid, a);
     if (!a.ok || a.turned) return;
-    Direction<G> dm;
+    Dir dm;
     if (!stage(mid, d0.d, dm, a)) return;
     step(mid, dm, h / 2, a.xn, a);
     if (!a.ok || a.turned) return;
@@ -400,9 +417,8 @@ class Tracer {
   double h0_ = 0, h_min_ = 0, h_max_ = 0, tol_ = 0, cos_turn_ = 0;
   int p_ = 4;
   std::size_t evals_ = 0;
+  std::vector<Vec<G>> points_;  // scratch, reused from line to line
 };
-
-}  // namespace detail
 
 /// Traces one line from `seed`. A sampler is any callable FieldSample<G>(const Vec<G>&)
 /// (GridSampler, or an analytic field in a test); one with length_scale() gives the
@@ -410,7 +426,7 @@ class Tracer {
 template <int G, class Sampler>
 Streamline<G> trace_streamline(const Sampler& sampler, const Vec<G>& seed,
                                const TraceOptions& opt = {}) {
-  detail::Tracer<G, Sampler> tracer(sampler, opt);
+  StreamlineTracer<G, Sampler> tracer(sampler, opt);
   return tracer.trace(seed);
 }
 
@@ -418,7 +434,7 @@ Streamline<G> trace_streamline(const Sampler& sampler, const Vec<G>& seed,
 template <int G, class Sampler>
 StreamlineSet<G> trace_streamlines(const Sampler& sampler, std::span<const Vec<G>> seeds,
                                    const TraceOptions& opt = {}) {
-  detail::Tracer<G, Sampler> tracer(sampler, opt);
+  StreamlineTracer<G, Sampler> tracer(sampler, opt);
   StreamlineSet<G> out;
   out.lines.reserve(seeds.size());
   for (const auto& s : seeds) {
