@@ -2,6 +2,7 @@
 #include <doctest/doctest.h>
 
 #include <cstdlib>
+#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -108,6 +109,16 @@ TEST_CASE("CSV: streamlines write one row per point with the line's stop reason"
   // s of the last point = the line's length (a straight line: chord sums = arc length).
   CHECK(num(rows.back()[4]) == doctest::Approx(0.3).epsilon(1e-12));
   CHECK(num(rows.back()[3]) == doctest::Approx(0.2).epsilon(1e-12));
+  // The same to a file, with the axes named (r, z here): the file holds the same rows.
+  const std::string path = GRAINLINE_TEST_TMP_DIR "/lines.csv";
+  io::write_streamlines_csv(path, set, {"r", "z"});
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  const auto file_rows = parse_csv(text.str());
+  CHECK(file_rows[0][2] == "r");
+  CHECK(file_rows.size() == rows.size());
+  CHECK(file_rows.back() == rows.back());
 }
 
 TEST_CASE("CSV and VTK: particles with R, contacts as lines") {

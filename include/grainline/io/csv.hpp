@@ -21,6 +21,7 @@
 #include <ostream>
 #include <string>
 #include <system_error>
+#include <type_traits>
 
 #include "grainline/analysis/contact_network.hpp"
 #include "grainline/analysis/displacement.hpp"
@@ -103,7 +104,7 @@ void write_field_csv(const std::string& path, const FieldT& field) {
 /// One row per point of every line.
 template <int G>
 void write_streamlines_csv(std::ostream& os, const analysis::StreamlineSet<G>& set,
-                           std::array<const char*, G> axes = detail::default_axis_names<G>()) {
+                           std::type_identity_t<std::array<const char*, G>> axes = detail::default_axis_names<G>()) {
   os << "line,point";
   for (int k = 0; k < G; ++k) os << ',' << axes[k];
   os << ",s,reason\n";
@@ -124,7 +125,7 @@ void write_streamlines_csv(std::ostream& os, const analysis::StreamlineSet<G>& s
 
 template <int G>
 void write_streamlines_csv(const std::string& path, const analysis::StreamlineSet<G>& set,
-                           std::array<const char*, G> axes = detail::default_axis_names<G>()) {
+                           std::type_identity_t<std::array<const char*, G>> axes = detail::default_axis_names<G>()) {
   detail::write_file(path, [&](std::ostream& os) { write_streamlines_csv(os, set, axes); });
 }
 
