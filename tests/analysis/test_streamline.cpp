@@ -304,3 +304,25 @@ TEST_CASE("Streamlines in 3D: trilinear interpolation, a horizontal circle and a
   CHECK(drop.points.back().z() < 0.1 / 1024);
   CHECK(drop.points.back().x() == 0.2);
 }
+
+TEST_CASE("Streamlines of a 3D pile's axisymmetric field: lines in (r, z) bend outward") {
+  // 3D particles on a lattice filling r < 0.3, 0 < z < 0.2 about the z axis, each with the
+  // vector 0.3 e_r - e_z (outward and down, like R under a narrow-source pile). Binned on
+  // (r, z) cells every cell mean is (0.3, -1) to round-off wherever the cell has particles, so
+  // the line from (0.05, 0.19) is straight with dr/dz = -0.3 until it leaves the data.
+  Field<Axisymmetric> f(Grid<2>::covering({0, 0}, {0.3, 0.2}, Vec2::Constant(0.02)));
+  for (double x = -0.295; x < 0.3; x += 0.01)
+    for (double y = -0.295; y < 0.3; y += 0.01)
+      for (double z = 0.005; z < 0.2; z += 0.01) {
+        const double r = std::hypot(x, y);
+        if (r >= 0.3 || r == 0) continue;
+        f.add(Vec3(x, y, z), Vec3(0.3 * x / r, 0.3 * y / r, -1));
+      }
+  f.end_realization();
+  const GridSampler<2> s(f);
+  const auto line = trace_streamline<2>(s, Vec2(0.05, 0.19), TraceOptions{});
+  CHECK(line.reason == StopReason::left_grid);  // out through the bottom z = 0
+  for (const auto& p : line.points)  // r - 0.05 = 0.3 (0.19 - z), to interpolation round-off
+    CHECK(p.x() - 0.05 == doctest::Approx(0.3 * (0.19 - p.y())).epsilon(1e-9).scale(1));
+  CHECK(line.points.back().y() < 0.02 / 1024);
+}

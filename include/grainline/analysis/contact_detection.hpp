@@ -71,6 +71,7 @@ std::size_t detect_contacts(ContactNetwork<D>& net, const ContactDetection& opt 
     return opt.law == NormalLaw::hertz ? f * std::sqrt(overlap * reff) : f;
   };
 
+  if (n == 0) return 0;
   double r_max = 0;
   for (double r : net.radius) r_max = std::max(r_max, r);
   const neighbor::KdTree<D> tree(net.position);
