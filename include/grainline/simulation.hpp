@@ -943,70 +943,164 @@ class Simulation {
     forces_current_ = true;
   }
 
+  // Pair forces in three passes:
+  //   1. find the pairs in contact (and reset the histories of those that are not),
+  //   2. evaluate the contacts in batches of SIMD lanes (each writes only its own output
+  //      slot and its own history, so batches could run on any thread),
+  //   3. add the forces to the particles in pair order (one fixed summation order).
+  // The law's kernel is branch-free, so a lane computes exactly what a scalar would.
+  struct ContactSlot {
+    std::uint32_t i, j, q;
+  };
+
   template <bool Periodic, bool Ledger>
   void pair_forces(double dt) {
     const std::size_t n = p_.size();
     const ImageShiftsT shifts(opt_.domain);
-    auto* __restrict x = p_.x.data();
-    auto* __restrict v = p_.v.data();
-    auto* __restrict w = p_.w.data();
+    slots_.clear();
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const Vec<D> xi = p_.x[i];
+      const double ri = p_.radius[i];
+      for (std::uint32_t q = pairs_.row[i]; q < pairs_.row[i + 1]; ++q) {
+        const std::uint32_t j = pairs_.partner[q];
+        Vec<D> dx = xi - p_.x[j];
+        if constexpr (Periodic) dx -= shifts.shift[pairs_.image[q]];
+        const double rs = ri + p_.radius[j];
+        if (dx.squaredNorm() < rs * rs) {
+          slots_.push_back({i, j, q});
+        } else if constexpr (k_has_state) {
+          if constexpr (Ledger) ledger_.tangential += law_.template released_energy<D>(state_[q]);
+          state_[q] = State{};
+        }
+      }
+    }
+    const std::size_t nc = slots_.size();
+    out_f_.resize(nc);
+    if constexpr (Law::frictional) out_t_.resize(nc);
+    // Ledger runs one lane at a time (it needs per-contact energies); same arithmetic.
+    constexpr int W = Ledger ? 1 : lanes::k_width;
+    using T = std::conditional_t<Ledger, double, lanes::Batch>;
+    for (std::size_t b = 0; b < nc; b += W) evaluate_batch<T, W, Periodic, Ledger>(b, std::min<std::size_t>(W, nc - b), shifts, dt);
     auto* __restrict f = p_.f.data();
     auto* __restrict tq = p_.torque.data();
     const double* __restrict rad = p_.radius.data();
-    const std::uint32_t* __restrict row = pairs_.row.data();
-    const std::uint32_t* __restrict partner = pairs_.partner.data();
-    const Coefficients* __restrict coef = coef_.data();
-    const double frac = opt_.max_overlap_fraction;
-    std::size_t contacts = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::uint32_t q0 = row[i], q1 = row[i + 1];
-      if (q0 == q1) continue;
-      const Vec<D> xi = x[i];
-      const Vec<D> vi = v[i];
-      const Spin<D> wi = w[i];
-      const double ri = rad[i];
-      Vec<D> fi = Vec<D>::Zero();
-      Spin<D> ti = DimTraits<D>::zero_spin();
-      for (std::uint32_t q = q0; q < q1; ++q) {
-        const std::uint32_t j = partner[q];
-        Vec<D> dx = xi - x[j];
-        if constexpr (Periodic) dx -= shifts.shift[pairs_.image[q]];
-        const double rsq = dx.squaredNorm();
-        const double rj = rad[j];
-        const double rs = ri + rj;
-        if (rsq >= rs * rs) {
-          if constexpr (k_has_state) {
-            if constexpr (Ledger) ledger_.tangential += law_.template released_energy<D>(state_[q]);
-            state_[q] = State{};
-          }
-          continue;
-        }
-        const double r = std::sqrt(rsq);
-        const double rinv = 1.0 / r;
-        contact::ContactKinematics<D> k;
-        k.n = dx * rinv;
-        k.overlap = rs - r;
-        k.v_rel = vi - v[j];
-        k.w_rel = ri * wi + rj * w[j];
-        State* s;
-        State dummy{};
-        if constexpr (k_has_state) s = &state_[q]; else s = &dummy;
-        const auto F = law_.template evaluate<D, Ledger>(k, coef[q], *s, dt, &ledger_);
-        const Vec<D> fv = F.fn * k.n + F.ft;
-        fi += fv;
-        f[j] -= fv;
-        if constexpr (Law::frictional) {
-          const Spin<D> t = DimTraits<D>::cross(k.n, F.ft);
-          ti -= ri * t;
-          tq[j] -= rj * t;
-        }
-        ++contacts;
-        if (k.overlap > frac * std::min(ri, rj)) note_overlap(k.overlap / std::min(ri, rj), i, j);
+    for (std::size_t k = 0; k < nc; ++k) {
+      const auto& sl = slots_[k];
+      f[sl.i] += out_f_[k];
+      f[sl.j] -= out_f_[k];
+      if constexpr (Law::frictional) {
+        tq[sl.i] -= rad[sl.i] * out_t_[k];
+        tq[sl.j] -= rad[sl.j] * out_t_[k];
       }
-      f[i] += fi;
-      if constexpr (Law::frictional) tq[i] += ti;
     }
-    contacts_ += contacts;
+    contacts_ += nc;
+  }
+
+  // Contacts b .. b+count-1 of slots_ in the lanes of T (count <= W; missing lanes repeat
+  // the last contact and are not written back).
+  template <class T, int W, bool Periodic, bool Ledger>
+  void evaluate_batch(std::size_t b, std::size_t count, const ImageShiftsT& shifts, double dt) {
+    constexpr int S = contact::LaneContact<T, D>::spin_dim;
+    alignas(64) double dx[D][W], vr[D][W], wr[S][W], rs[W], cn[W], ct[W], re[W], xi[D][W];
+    for (int l = 0; l < W; ++l) {
+      const auto& sl = slots_[b + std::min<std::size_t>(l, count - 1)];
+      Vec<D> d = p_.x[sl.i] - p_.x[sl.j];
+      if constexpr (Periodic) d -= shifts.shift[pairs_.image[sl.q]];
+      const Vec<D> v = p_.v[sl.i] - p_.v[sl.j];
+      const double ri = p_.radius[sl.i], rj = p_.radius[sl.j];
+      for (int a = 0; a < D; ++a) {
+        dx[a][l] = d[a];
+        vr[a][l] = v[a];
+      }
+      if constexpr (D == 2) wr[0][l] = ri * p_.w[sl.i] + rj * p_.w[sl.j];
+      else {
+        const Vec3 ws = ri * p_.w[sl.i] + rj * p_.w[sl.j];
+        for (int a = 0; a < 3; ++a) wr[a][l] = ws[a];
+      }
+      rs[l] = ri + rj;
+      const auto& c = coef_[sl.q];
+      cn[l] = c.cn;
+      ct[l] = c.ct;
+      if constexpr (Law::spring_type::needs_r_eff) re[l] = c.r_eff;
+      else re[l] = 0;
+      for (int a = 0; a < D; ++a) {
+        if constexpr (k_has_state) xi[a][l] = state_[sl.q].xi[a];
+        else xi[a][l] = 0;
+      }
+    }
+    auto load = [](const double* p) {
+      if constexpr (std::is_same_v<T, double>) return *p;
+      else return T(p, lanes::stdx::vector_aligned);
+    };
+    contact::LaneContact<T, D> c;
+    T rsq = T(0.0);
+    T dxv[D];
+    for (int a = 0; a < D; ++a) {
+      dxv[a] = load(dx[a]);
+      rsq += dxv[a] * dxv[a];
+      c.v[a] = load(vr[a]);
+      c.xi[a] = load(xi[a]);
+    }
+    for (int a = 0; a < S; ++a) c.w[a] = load(wr[a]);
+    const T r = lanes::sqrt(rsq);
+    const T rinv = T(1.0) / r;
+    for (int a = 0; a < D; ++a) c.n[a] = dxv[a] * rinv;
+    c.overlap = load(rs) - r;
+    c.cn = load(cn);
+    c.ct = load(ct);
+    c.r_eff = load(re);
+    [[maybe_unused]] double u_before = 0;
+    if constexpr (Ledger && Law::frictional)
+      u_before = 0.5 * Law::spring_type::scale(c.overlap, c.r_eff) * law_.params().kt *
+                 (c.xi[0] * c.xi[0] + c.xi[1] * c.xi[1] + (D == 3 ? c.xi[D - 1] * c.xi[D - 1] : 0.0));
+    law_.template kernel<T, D>(c, dt);
+    // Results back to per-contact slots.
+    alignas(64) double fo[D][W], to[S][W], xo[D][W], ov[W];
+    T ft_n[S];
+    if constexpr (D == 2) ft_n[0] = c.n[0] * c.ft[1] - c.n[1] * c.ft[0];
+    else {
+      ft_n[0] = c.n[1] * c.ft[2] - c.n[2] * c.ft[1];
+      ft_n[1] = c.n[2] * c.ft[0] - c.n[0] * c.ft[2];
+      ft_n[2] = c.n[0] * c.ft[1] - c.n[1] * c.ft[0];
+    }
+    auto store = [](const T& v, double* p) {
+      if constexpr (std::is_same_v<T, double>) *p = v;
+      else v.copy_to(p, lanes::stdx::vector_aligned);
+    };
+    for (int a = 0; a < D; ++a) {
+      store(c.fn * c.n[a] + c.ft[a], fo[a]);
+      store(c.xi[a], xo[a]);
+    }
+    for (int a = 0; a < S; ++a) store(ft_n[a], to[a]);
+    store(c.overlap, ov);
+    for (std::size_t l = 0; l < count; ++l) {
+      const auto& sl = slots_[b + l];
+      Vec<D> fv;
+      for (int a = 0; a < D; ++a) fv[a] = fo[a][l];
+      out_f_[b + l] = fv;
+      if constexpr (Law::frictional) {
+        if constexpr (D == 2) out_t_[b + l] = to[0][l];
+        else out_t_[b + l] = Vec3(to[0][l], to[1][l], to[2][l]);
+      }
+      if constexpr (k_has_state)
+        for (int a = 0; a < D; ++a) state_[sl.q].xi[a] = xo[a][l];
+      const double rmin = std::min(p_.radius[sl.i], p_.radius[sl.j]);
+      if (ov[l] > opt_.max_overlap_fraction * rmin) note_overlap(ov[l] / rmin, sl.i, sl.j);
+    }
+    if constexpr (Ledger) {
+      double vn = 0;
+      for (int a = 0; a < D; ++a) vn += c.v[a] * c.n[a];
+      const double scale = Law::spring_type::scale(c.overlap, c.r_eff);
+      ledger_.normal_dashpot += scale * c.cn * vn * vn * dt;
+      if constexpr (Law::frictional) {
+        double xi2 = 0, pw = 0;
+        for (int a = 0; a < D; ++a) {
+          xi2 += c.xi[a] * c.xi[a];
+          pw += c.ft[a] * c.vtr[a];
+        }
+        ledger_.tangential += -pw * dt - (0.5 * scale * law_.params().kt * xi2 - u_before);
+      }
+    }
   }
 
   template <bool Ledger>
@@ -1067,6 +1161,9 @@ class Simulation {
   neighbor::PairRows pairs_;
   std::vector<State> state_;
   std::vector<Coefficients> coef_;  // per pair, refreshed with the list
+  std::vector<ContactSlot> slots_;  // contacts of the current force evaluation
+  std::vector<Vec<D>> out_f_;       // force on i of each contact
+  std::vector<Spin<D>> out_t_;      // n x F_t of each contact (torques follow)
   std::vector<Vec<D>> x_build_;
   neighbor::CellList<D> cells_;
   neighbor::KdTreeSearch<D> kdtree_;

@@ -34,9 +34,12 @@ TEST_CASE("2D narrow-source (b) pile (400 particles): settles, conserves mass, a
   // frictional pile outside it means broken friction (near 0) or broken contacts (steep).
   CHECK(s.angle_deg > 8);
   CHECK(s.angle_deg < 30);
-  // Random 2D packings of polydisperse discs: 0.75-0.86; mean coordination 3-4.5.
+  // Random 2D packings of polydisperse discs: 0.75-0.86. The core of so small a pile is a
+  // strip about 1.5 d_p high, and counting particles by their centres there moves the
+  // fraction by ~+-0.07, so the band is 0.7-0.95. Mean coordination of a static
+  // frictional packing: 3-4.5.
   CHECK(s.core_packing > 0.7);
-  CHECK(s.core_packing < 0.9);
+  CHECK(s.core_packing < 0.95);
   CHECK(s.coordination > 2.5);
   CHECK(s.coordination < 4.5);
 }

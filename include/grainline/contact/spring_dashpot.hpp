@@ -10,6 +10,7 @@
 
 #include "grainline/contact/contact_params.hpp"
 #include "grainline/contact/collision_time.hpp"
+#include "grainline/contact/lanes.hpp"
 #include "grainline/core/vec.hpp"
 
 namespace grainline::contact {
@@ -107,6 +108,19 @@ struct DissipationLedger {
   double tangential = 0;      // J dissipated by the tangential dashpot and the slider
 };
 
+/// One contact (T = double) or a batch of contacts (T = SIMD lanes), as the kernel reads
+/// and writes it. Inputs: normal n (from j to i), overlap, relative centre velocity v,
+/// R_i w_i + R_j w_j (w: 1 component in 2D, 3 in 3D), the pair's coefficients and its
+/// tangential history xi. Outputs: fn along n, ft, the updated xi, and v_tr (for the ledger).
+template <class T, int D>
+struct LaneContact {
+  static constexpr int spin_dim = D == 2 ? 1 : 3;
+  T n[D], overlap, v[D], w[spin_dim];
+  T cn, ct, r_eff;
+  T xi[D];
+  T fn, ft[D], vtr[D];
+};
+
 template <class Spring, class Friction>
 class SpringDashpot {
  public:
@@ -180,47 +194,103 @@ class SpringDashpot {
   template <int D, bool Ledger = false>
   ContactForce<D> evaluate(const ContactKinematics<D>& k, const Coefficients& c, State<D>& s, double dt,
                            DissipationLedger* ledger = nullptr) const {
-    const double vn = k.v_rel.dot(k.n);
-    double scale = 1.0;
-    if constexpr (Spring::needs_r_eff) scale = Spring::scale(k.overlap, c.r_eff);
+    LaneContact<double, D> x;
+    for (int a = 0; a < D; ++a) {
+      x.n[a] = k.n[a];
+      x.v[a] = k.v_rel[a];
+    }
+    if constexpr (D == 2) x.w[0] = k.w_rel;
+    else
+      for (int a = 0; a < 3; ++a) x.w[a] = k.w_rel[a];
+    x.overlap = k.overlap;
+    x.cn = c.cn;
+    x.ct = c.ct;
+    if constexpr (Spring::needs_r_eff) x.r_eff = c.r_eff;
+    else x.r_eff = 0;
+    if constexpr (Friction::frictional)
+      for (int a = 0; a < D; ++a) x.xi[a] = s.xi[a];
+    [[maybe_unused]] double u_before = 0;
+    if constexpr (Ledger && Friction::frictional)
+      u_before = 0.5 * Spring::scale(k.overlap, x.r_eff) * p_.kt * s.xi.squaredNorm();
+    kernel<double, D>(x, dt);
     ContactForce<D> out;
-    out.fn = scale * (p_.kn * k.overlap - c.cn * vn);
-    if constexpr (Ledger) ledger->normal_dashpot += scale * c.cn * vn * vn * dt;
-
-    if constexpr (Friction::frictional) {
-      if (p_.mu == 0) {  // a frictionless wall with a frictional law type
-        out.ft.setZero();
-        return out;
-      }
-      // Relative velocity of the contact points (paper eq. 3; spin included).
-      const Vec<D> vtr = k.v_rel - vn * k.n - DimTraits<D>::spin_cross(k.w_rel, k.n);
-      [[maybe_unused]] double u_before = 0;
-      if constexpr (Ledger) u_before = 0.5 * scale * p_.kt * s.xi.squaredNorm();
-      s.xi += vtr * dt;
-      // LAMMPS tests |xi| != 0 after the increment, before the projection.
-      const bool nonzero = s.xi.squaredNorm() != 0.0;
-      s.xi -= s.xi.dot(k.n) * k.n;
-      out.ft = -scale * (p_.kt * s.xi + c.ct * vtr);
-      const double fs2 = out.ft.squaredNorm();
-      const double fmax = p_.mu * std::abs(out.fn);
-      if (fs2 > fmax * fmax) {
-        if (nonzero) {
-          const double ratio = fmax / std::sqrt(fs2);
-          const Vec<D> damp = (c.ct / p_.kt) * vtr;
-          s.xi = ratio * (s.xi + damp) - damp;
-          out.ft *= ratio;
-        } else {
-          out.ft.setZero();
-        }
-      }
-      if constexpr (Ledger) {
+    out.fn = x.fn;
+    for (int a = 0; a < D; ++a) out.ft[a] = x.ft[a];
+    if constexpr (Friction::frictional)
+      for (int a = 0; a < D; ++a) s.xi[a] = x.xi[a];
+    if constexpr (Ledger) {
+      const double scale = Spring::scale(k.overlap, x.r_eff);
+      const double vn = k.v_rel.dot(k.n);
+      ledger->normal_dashpot += scale * c.cn * vn * vn * dt;
+      if constexpr (Friction::frictional) {
         const double u_after = 0.5 * scale * p_.kt * s.xi.squaredNorm();
-        ledger->tangential += -out.ft.dot(vtr) * dt - (u_after - u_before);
+        double pw = 0;
+        for (int a = 0; a < D; ++a) pw += x.ft[a] * x.vtr[a];
+        ledger->tangential += -pw * dt - (u_after - u_before);
       }
-    } else {
-      out.ft.setZero();
     }
     return out;
+  }
+
+  /// The contact law on one contact or a batch (SPEC §3a, LAMMPS gran/*/history):
+  ///   F_n = s (k_n delta - gamma_n m_eff v_n),            s = 1 or sqrt(delta R_eff)
+  ///   xi += v_tr dt, then xi -= (xi.n) n                   (projection, length not kept)
+  ///   F_t = -s (k_t xi + gamma_t m_eff v_tr), capped at mu |F_n|; when capped and xi != 0
+  ///   before the projection, xi = r (xi + m gamma_t v_tr / k_t) - m gamma_t v_tr / k_t,
+  ///   r = mu |F_n| / |F_t|, and F_t *= r (if xi was 0, F_t = 0).
+  /// Branch-free, so that every SIMD lane runs exactly the scalar arithmetic.
+  template <class T, int D>
+  void kernel(LaneContact<T, D>& c, double dt) const {
+    T vn = c.v[0] * c.n[0];
+    for (int a = 1; a < D; ++a) vn += c.v[a] * c.n[a];
+    T scale = T(1.0);
+    if constexpr (Spring::needs_r_eff) scale = lanes::sqrt(c.overlap * c.r_eff);
+    c.fn = scale * (T(p_.kn) * c.overlap - c.cn * vn);
+    if constexpr (Friction::frictional) {
+      if (p_.mu == 0) {  // a frictionless wall under a frictional law
+        for (int a = 0; a < D; ++a) c.ft[a] = c.vtr[a] = T(0.0);
+        return;
+      }
+      // Relative velocity of the contact points (paper eq. 3; spin included): v - vn n - w x n.
+      T wxn[D];
+      if constexpr (D == 2) {
+        wxn[0] = -c.w[0] * c.n[1];
+        wxn[1] = c.w[0] * c.n[0];
+      } else {
+        wxn[0] = c.w[1] * c.n[2] - c.w[2] * c.n[1];
+        wxn[1] = c.w[2] * c.n[0] - c.w[0] * c.n[2];
+        wxn[2] = c.w[0] * c.n[1] - c.w[1] * c.n[0];
+      }
+      T xi2 = T(0.0), xin = T(0.0);
+      for (int a = 0; a < D; ++a) {
+        c.vtr[a] = c.v[a] - vn * c.n[a] - wxn[a];
+        c.xi[a] = c.xi[a] + c.vtr[a] * T(dt);
+        xi2 += c.xi[a] * c.xi[a];
+        xin += c.xi[a] * c.n[a];
+      }
+      T fs2 = T(0.0);
+      for (int a = 0; a < D; ++a) {
+        c.xi[a] = c.xi[a] - xin * c.n[a];
+        c.ft[a] = -scale * (T(p_.kt) * c.xi[a] + c.ct * c.vtr[a]);
+        fs2 += c.ft[a] * c.ft[a];
+      }
+      const T fmax = T(p_.mu) * lanes::abs(c.fn);
+      const auto slide = fs2 > fmax * fmax;
+      if (lanes::any(slide)) {
+        const auto moved = xi2 != T(0.0);
+        // Lanes that do not slide take ratio 1; a zero |F_t| cannot slide.
+        const T ratio = lanes::select(slide, fmax / lanes::sqrt(lanes::select(slide, fs2, T(1.0))), T(1.0));
+        const T keep = lanes::select(slide, lanes::select(moved, ratio, T(0.0)), T(1.0));  // xi was 0: F_t = 0
+        const T damp = c.ct / T(p_.kt);
+        for (int a = 0; a < D; ++a) {
+          const T dv = damp * c.vtr[a];
+          c.xi[a] = lanes::select(slide && moved, ratio * (c.xi[a] + dv) - dv, c.xi[a]);
+          c.ft[a] = c.ft[a] * keep;
+        }
+      }
+    } else {
+      for (int a = 0; a < D; ++a) c.ft[a] = c.vtr[a] = T(0.0);
+    }
   }
 
   /// Elastic energy stored in a contact (normal spring + tangential spring).
