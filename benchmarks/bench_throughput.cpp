@@ -49,7 +49,8 @@ int run(const Args& a) {
   o.neighbor = a.neighbor == "kdtree" ? NeighborMethod::kd_tree : NeighborMethod::cell_list;
   o.sort_every_rebuilds = static_cast<std::uint32_t>(a.sort_every);
   o.check_insertion_overlap = false;  // a settled pile overlaps by its load
-  const auto st = D == 2 ? bench::read_lammps_dump(a.input) : bench::read_lammps_data(a.input);
+  const bool is_data = a.input.size() > 5 && a.input.substr(a.input.size() - 5) == ".data";
+  const auto st = is_data ? bench::read_lammps_data(a.input) : bench::read_lammps_dump(a.input);
   if constexpr (D == 2) {
     o.domain = Domain<2>::box(Vec2(st.lo[0], st.lo[1]), Vec2(st.hi[0], st.hi[1]));
   } else {

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
-"""Convert a LAMMPS `write_dump ... custom id type radius x y vx vy omegaz` of the 2D pile
-into a `read_data` file (atom_style sphere, density 2500), so LAMMPS and grainline can
-start a timing run from the same state. Standard library only.
+"""Convert a LAMMPS `write_dump ... custom id [type] radius x y [z] vx vy [vz] [omega*]`
+(the 2D pile or the 3D box of ../shared/lammps) into a `read_data` file (atom_style sphere,
+density 2500), so LAMMPS and grainline can start a timing run from the same state.
+Missing columns are zero (type: 1). Standard library only.
 
 Usage: dump_to_data.py IN.dump OUT.data
 """
@@ -19,17 +20,21 @@ def main():
     cols = lines[h].split()[2:]
     rows = [dict(zip(cols, map(float, l.split()))) for l in lines[h + 1:h + 1 + n]]
     assert len(rows) == n, f"{src}: {len(rows)} atom lines, header says {n}"
+    for r in rows:
+        r.setdefault("type", 1)
     types = max(int(r["type"]) for r in rows)
     with open(dst, "w") as f:
-        f.write(f"2D pile from {src}\n\n{n} atoms\n{types} atom types\n\n")
+        f.write(f"state from {src}\n\n{n} atoms\n{types} atom types\n\n")
         for k, ax in enumerate("xyz"):
             f.write(f"{box[k][0]:.17g} {box[k][1]:.17g} {ax}lo {ax}hi\n")
         f.write("\nAtoms\n\n")
         for r in rows:
-            f.write(f"{int(r['id'])} {int(r['type'])} {2 * r['radius']:.17g} 2500 {r['x']:.17g} {r['y']:.17g} 0\n")
+            f.write(f"{int(r['id'])} {int(r['type'])} {2 * r['radius']:.17g} 2500 "
+                    f"{r['x']:.17g} {r['y']:.17g} {r.get('z', 0):.17g}\n")
         f.write("\nVelocities\n\n")
         for r in rows:
-            f.write(f"{int(r['id'])} {r.get('vx', 0):.17g} {r.get('vy', 0):.17g} 0 0 0 {r.get('omegaz', 0):.17g}\n")
+            f.write(f"{int(r['id'])} {r.get('vx', 0):.17g} {r.get('vy', 0):.17g} {r.get('vz', 0):.17g} "
+                    f"{r.get('omegax', 0):.17g} {r.get('omegay', 0):.17g} {r.get('omegaz', 0):.17g}\n")
 
 
 if __name__ == "__main__":

@@ -161,6 +161,7 @@ class Simulation {
     wall_state_.emplace_back(p_.size(), State{});
     dt_checked_ = false;
     forces_current_ = false;
+    need_rebuild_ = true;
   }
 
   /// Removes every mobile or fixed particle for which pred(particles, index) is true
@@ -177,6 +178,7 @@ class Simulation {
     if (removed == 0) return 0;
     apply_reorder(keep);
     forces_current_ = false;
+    need_rebuild_ = true;
     return removed;
   }
 
@@ -192,6 +194,7 @@ class Simulation {
       seen[k] = 1;
     }
     apply_reorder(order);
+    need_rebuild_ = true;
   }
 
   // ---------------------------------------------------------------- running
@@ -530,6 +533,7 @@ class Simulation {
       for (auto j : s.pairs_.partner)
         require(j < n, "checkpoint '", path, "' is inconsistent: pair partner out of range");
       s.refresh_coefficients();
+      s.find_wall_candidates(s.x_build_);
     }
     for (const auto& ws : s.wall_state_)
       require(ws.size() == n, "checkpoint '", path, "' is inconsistent: wall history size");
@@ -671,29 +675,37 @@ class Simulation {
   }
 
   void step_once() {
-    stepper_.initial_integrate(p_, dt_);
-    if (need_rebuild_ || moved_past_half_skin()) rebuild();
-    compute_forces(true);
+    // One pass: drift, then (same particle, still in cache) the skin check and the reset
+    // of its force to its weight for the coming evaluation.
+    auto* __restrict x = p_.x.data();
+    auto* __restrict f = p_.f.data();
+    auto* __restrict tq = p_.torque.data();
+    const double* __restrict m = p_.mass.data();
+    const double* __restrict im = p_.inv_mass.data();
+    const Vec<D> g = opt_.gravity;
+    bool past = need_rebuild_;
+    if (need_rebuild_) {
+      stepper_.initial_integrate(p_, dt_, [&](std::size_t i) {
+        f[i] = (im[i] != 0.0 ? m[i] : 0.0) * g;
+        tq[i] = DimTraits<D>::zero_spin();
+      });
+    } else {
+      const double lim = 0.25 * opt_.skin * opt_.skin;
+      const Vec<D>* __restrict xb = x_build_.data();
+      stepper_.initial_integrate(p_, dt_, [&](std::size_t i) {
+        past |= !((x[i] - xb[i]).squaredNorm() <= lim);
+        f[i] = (im[i] != 0.0 ? m[i] : 0.0) * g;
+        tq[i] = DimTraits<D>::zero_spin();
+      });
+    }
+    if (past) rebuild();  // (it also stops on a non-finite position)
+    compute_forces(true, /*weights_set=*/true);
     stepper_.final_integrate(p_, dt_);
     ++step_;
     time_ += dt_;
     if (opt_.energy_check_every && step_ % opt_.energy_check_every == 0) check_energy();
     for (auto& o : observers_)
       if (step_ % o.every == 0) o.f(*this);
-  }
-
-  bool moved_past_half_skin() {
-    const double lim = 0.25 * opt_.skin * opt_.skin;
-    const std::size_t n = p_.size();
-    bool past = false;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double d2 = (p_.x[i] - x_build_[i]).squaredNorm();
-      if (!(d2 <= lim)) {
-        if (!std::isfinite(d2)) blow_up_nan(i);
-        past = true;
-      }
-    }
-    return past;
   }
 
   [[noreturn]] void blow_up_nan(std::size_t i) const {
@@ -791,6 +803,7 @@ class Simulation {
     }
     pairs_ = std::move(fresh);
     refresh_coefficients();
+    find_wall_candidates(p_.x);
     built_ = true;
     need_rebuild_ = false;
     ++rebuilds_;
@@ -799,6 +812,24 @@ class Simulation {
       has_fresh_ = false;
     }
     x_build_ = p_.x;
+  }
+
+  // Mobile particles within r + skin of each wall: the only ones that can touch it before
+  // the next rebuild (nobody moves more than skin/2 in between). The others cannot be in
+  // contact, so their wall histories are zero.
+  // `at` are the positions of the last rebuild (the set depends on nothing else, so a
+  // restored checkpoint finds the same one).
+  void find_wall_candidates(const std::vector<Vec<D>>& at) {
+    wall_near_.resize(walls_.size());
+    for (std::size_t wl = 0; wl < walls_.size(); ++wl) {
+      auto& near = wall_near_[wl];
+      near.clear();
+      for (std::uint32_t i = 0; i < p_.size(); ++i) {
+        if (p_.is_fixed(i)) continue;
+        if (walls_[wl].distance(at[i]) < p_.radius[i] + opt_.skin) near.push_back(i);
+        else if constexpr (k_has_state) wall_state_[wl][i] = State{};
+      }
+    }
   }
 
   // Reorders particles (keep[k] = old index of new particle k; a subset removes) and maps
@@ -922,12 +953,13 @@ class Simulation {
   }
 
   // ---- forces
-  void compute_forces(bool update_history) {
+  void compute_forces(bool update_history, bool weights_set = false) {
     const std::size_t n = p_.size();
-    for (std::size_t i = 0; i < n; ++i) {
-      p_.f[i] = p_.is_fixed(i) ? Vec<D>::Zero() : Vec<D>(p_.mass[i] * opt_.gravity);
-      p_.torque[i] = DimTraits<D>::zero_spin();
-    }
+    if (!weights_set)
+      for (std::size_t i = 0; i < n; ++i) {
+        p_.f[i] = p_.is_fixed(i) ? Vec<D>::Zero() : Vec<D>(p_.mass[i] * opt_.gravity);
+        p_.torque[i] = DimTraits<D>::zero_spin();
+      }
     const double dt = update_history ? dt_ : 0.0;
     contacts_ = 0;
     worst_overlap_ = 0;
@@ -957,74 +989,75 @@ class Simulation {
   void pair_forces(double dt) {
     const std::size_t n = p_.size();
     const ImageShiftsT shifts(opt_.domain);
-    slots_.clear();
+    if (slots_.size() < pairs_.pair_count()) slots_.resize(pairs_.pair_count());
+    ContactSlot* __restrict slot = slots_.data();
+    std::size_t nc = 0;
+    const Vec<D>* __restrict x = p_.x.data();
+    const double* __restrict rad0 = p_.radius.data();
+    const std::uint32_t* __restrict row = pairs_.row.data();
+    const std::uint32_t* __restrict partner = pairs_.partner.data();
     for (std::uint32_t i = 0; i < n; ++i) {
-      const Vec<D> xi = p_.x[i];
-      const double ri = p_.radius[i];
-      for (std::uint32_t q = pairs_.row[i]; q < pairs_.row[i + 1]; ++q) {
-        const std::uint32_t j = pairs_.partner[q];
-        Vec<D> dx = xi - p_.x[j];
+      const Vec<D> xi = x[i];
+      const double ri = rad0[i];
+      for (std::uint32_t q = row[i]; q < row[i + 1]; ++q) {
+        const std::uint32_t j = partner[q];
+        Vec<D> dx = xi - x[j];
         if constexpr (Periodic) dx -= shifts.shift[pairs_.image[q]];
-        const double rs = ri + p_.radius[j];
+        const double rs = ri + rad0[j];
         if (dx.squaredNorm() < rs * rs) {
-          slots_.push_back({i, j, q});
+          slot[nc++] = {i, j, q};
         } else if constexpr (k_has_state) {
           if constexpr (Ledger) ledger_.tangential += law_.template released_energy<D>(state_[q]);
           state_[q] = State{};
         }
       }
     }
-    const std::size_t nc = slots_.size();
-    out_f_.resize(nc);
-    if constexpr (Law::frictional) out_t_.resize(nc);
     // Ledger runs one lane at a time (it needs per-contact energies); same arithmetic.
     constexpr int W = Ledger ? 1 : lanes::k_width;
     using T = std::conditional_t<Ledger, double, lanes::Batch>;
-    for (std::size_t b = 0; b < nc; b += W) evaluate_batch<T, W, Periodic, Ledger>(b, std::min<std::size_t>(W, nc - b), shifts, dt);
-    auto* __restrict f = p_.f.data();
-    auto* __restrict tq = p_.torque.data();
-    const double* __restrict rad = p_.radius.data();
-    for (std::size_t k = 0; k < nc; ++k) {
-      const auto& sl = slots_[k];
-      f[sl.i] += out_f_[k];
-      f[sl.j] -= out_f_[k];
-      if constexpr (Law::frictional) {
-        tq[sl.i] -= rad[sl.i] * out_t_[k];
-        tq[sl.j] -= rad[sl.j] * out_t_[k];
-      }
-    }
+    // One thread: each batch adds its forces right away, in contact order, which is the
+    // order pass 3 uses, so the bits are the same either way.
+    for (std::size_t b = 0; b < nc; b += W)
+      evaluate_batch<T, W, Periodic, Ledger, true>(b, std::min<std::size_t>(W, nc - b), shifts, dt);
     contacts_ += nc;
   }
 
   // Contacts b .. b+count-1 of slots_ in the lanes of T (count <= W; missing lanes repeat
   // the last contact and are not written back).
-  template <class T, int W, bool Periodic, bool Ledger>
-  void evaluate_batch(std::size_t b, std::size_t count, const ImageShiftsT& shifts, double dt) {
+  template <class T, int W, bool Periodic, bool Ledger, bool Accumulate>
+  GRAINLINE_INLINE void evaluate_batch(std::size_t b, std::size_t count, const ImageShiftsT& shifts, double dt) {
     constexpr int S = contact::LaneContact<T, D>::spin_dim;
     alignas(64) double dx[D][W], vr[D][W], wr[S][W], rs[W], cn[W], ct[W], re[W], xi[D][W];
+    const ContactSlot* __restrict slots = slots_.data();
+    const Vec<D>* __restrict x = p_.x.data();
+    const Vec<D>* __restrict v = p_.v.data();
+    const Spin<D>* __restrict w = p_.w.data();
+    const double* __restrict rad = p_.radius.data();
+    const Coefficients* __restrict coef = coef_.data();
+    State* __restrict state = k_has_state ? state_.data() : nullptr;
     for (int l = 0; l < W; ++l) {
-      const auto& sl = slots_[b + std::min<std::size_t>(l, count - 1)];
-      Vec<D> d = p_.x[sl.i] - p_.x[sl.j];
+      const auto& sl = slots[b + std::min<std::size_t>(l, count - 1)];
+      Vec<D> d = x[sl.i] - x[sl.j];
       if constexpr (Periodic) d -= shifts.shift[pairs_.image[sl.q]];
-      const Vec<D> v = p_.v[sl.i] - p_.v[sl.j];
-      const double ri = p_.radius[sl.i], rj = p_.radius[sl.j];
+      const Vec<D> vv = v[sl.i] - v[sl.j];
+      const double ri = rad[sl.i], rj = rad[sl.j];
       for (int a = 0; a < D; ++a) {
         dx[a][l] = d[a];
-        vr[a][l] = v[a];
+        vr[a][l] = vv[a];
       }
-      if constexpr (D == 2) wr[0][l] = ri * p_.w[sl.i] + rj * p_.w[sl.j];
+      if constexpr (D == 2) wr[0][l] = ri * w[sl.i] + rj * w[sl.j];
       else {
-        const Vec3 ws = ri * p_.w[sl.i] + rj * p_.w[sl.j];
+        const Vec3 ws = ri * w[sl.i] + rj * w[sl.j];
         for (int a = 0; a < 3; ++a) wr[a][l] = ws[a];
       }
       rs[l] = ri + rj;
-      const auto& c = coef_[sl.q];
+      const auto& c = coef[sl.q];
       cn[l] = c.cn;
       ct[l] = c.ct;
       if constexpr (Law::spring_type::needs_r_eff) re[l] = c.r_eff;
       else re[l] = 0;
       for (int a = 0; a < D; ++a) {
-        if constexpr (k_has_state) xi[a][l] = state_[sl.q].xi[a];
+        if constexpr (k_has_state) xi[a][l] = state[sl.q].xi[a];
         else xi[a][l] = 0;
       }
     }
@@ -1073,19 +1106,33 @@ class Simulation {
     }
     for (int a = 0; a < S; ++a) store(ft_n[a], to[a]);
     store(c.overlap, ov);
+    Vec<D>* __restrict of = Accumulate ? nullptr : out_f_.data();
+    Spin<D>* __restrict ot = Law::frictional && !Accumulate ? out_t_.data() : nullptr;
+    Vec<D>* __restrict fp = p_.f.data();
+    Spin<D>* __restrict tp = p_.torque.data();
+    const double frac = opt_.max_overlap_fraction;
     for (std::size_t l = 0; l < count; ++l) {
-      const auto& sl = slots_[b + l];
+      const auto& sl = slots[b + l];
       Vec<D> fv;
       for (int a = 0; a < D; ++a) fv[a] = fo[a][l];
-      out_f_[b + l] = fv;
-      if constexpr (Law::frictional) {
-        if constexpr (D == 2) out_t_[b + l] = to[0][l];
-        else out_t_[b + l] = Vec3(to[0][l], to[1][l], to[2][l]);
+      Spin<D> tv;
+      if constexpr (D == 2) tv = to[0][l];
+      else tv = Vec3(to[0][l], to[1][l], to[2][l]);
+      if constexpr (Accumulate) {
+        fp[sl.i] += fv;
+        fp[sl.j] -= fv;
+        if constexpr (Law::frictional) {
+          tp[sl.i] -= rad[sl.i] * tv;
+          tp[sl.j] -= rad[sl.j] * tv;
+        }
+      } else {
+        of[b + l] = fv;
+        if constexpr (Law::frictional) ot[b + l] = tv;
       }
       if constexpr (k_has_state)
-        for (int a = 0; a < D; ++a) state_[sl.q].xi[a] = xo[a][l];
-      const double rmin = std::min(p_.radius[sl.i], p_.radius[sl.j]);
-      if (ov[l] > opt_.max_overlap_fraction * rmin) note_overlap(ov[l] / rmin, sl.i, sl.j);
+        for (int a = 0; a < D; ++a) state[sl.q].xi[a] = xo[a][l];
+      const double rmin = std::min(rad[sl.i], rad[sl.j]);
+      if (ov[l] > frac * rmin) note_overlap(ov[l] / rmin, sl.i, sl.j);
     }
     if constexpr (Ledger) {
       double vn = 0;
@@ -1106,11 +1153,11 @@ class Simulation {
   template <bool Ledger>
   void wall_forces(double dt) {
     const std::size_t n = p_.size();
+    (void)n;
     for (std::size_t wl = 0; wl < walls_.size(); ++wl) {
       const auto& law = wall_law_[wl];
       auto& st = wall_state_[wl];
-      for (std::uint32_t i = 0; i < n; ++i) {
-        if (p_.is_fixed(i)) continue;
+      for (const std::uint32_t i : wall_near_[wl]) {
         contact::ContactKinematics<D> k;
         if (!wall_kinematics(wl, i, k)) {
           if constexpr (k_has_state) {
@@ -1158,6 +1205,7 @@ class Simulation {
   ParticleSet<D> p_;
   std::vector<PlaneWall<D>> walls_;
   std::vector<std::vector<State>> wall_state_;
+  std::vector<std::vector<std::uint32_t>> wall_near_;  // per wall: candidates for contact
   neighbor::PairRows pairs_;
   std::vector<State> state_;
   std::vector<Coefficients> coef_;  // per pair, refreshed with the list

@@ -6,6 +6,14 @@
 #include <cmath>
 #include <experimental/simd>
 
+// The kernel and the batch loop must inline into one body for the compiler to keep the
+// lanes in registers; GCC's heuristics otherwise leave a call per batch.
+#if defined(__GNUC__)
+#define GRAINLINE_INLINE inline __attribute__((always_inline))
+#else
+#define GRAINLINE_INLINE inline
+#endif
+
 namespace grainline::lanes {
 
 namespace stdx = std::experimental;

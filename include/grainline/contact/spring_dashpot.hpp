@@ -240,7 +240,7 @@ class SpringDashpot {
   ///   r = mu |F_n| / |F_t|, and F_t *= r (if xi was 0, F_t = 0).
   /// Branch-free, so that every SIMD lane runs exactly the scalar arithmetic.
   template <class T, int D>
-  void kernel(LaneContact<T, D>& c, double dt) const {
+  GRAINLINE_INLINE void kernel(LaneContact<T, D>& c, double dt) const {
     T vn = c.v[0] * c.n[0];
     for (int a = 1; a < D; ++a) vn += c.v[a] * c.n[a];
     T scale = T(1.0);

@@ -8,9 +8,15 @@
 
 namespace grainline::integrate {
 
+/// Called by initial_integrate for each particle right after its drift, so the loop can
+/// do its per-particle bookkeeping (skin check, force reset) in the same pass.
+struct NoHook {
+  void operator()(std::size_t) const {}
+};
+
 template <class S, int D>
 concept Stepper = requires(S s, ParticleSet<D>& p, double dt) {
-  { s.initial_integrate(p, dt) };
+  { s.initial_integrate(p, dt, NoHook{}) };
   { s.final_integrate(p, dt) };
   { S::name } -> std::convertible_to<const char*>;
   { S::order } -> std::convertible_to<int>;
@@ -23,14 +29,15 @@ struct VelocityVerlet {
   static constexpr const char* name = "velocity-verlet";
   static constexpr int order = 2;
 
-  template <int D>
-  void initial_integrate(ParticleSet<D>& p, double dt) const {
+  template <int D, class Hook = NoHook>
+  void initial_integrate(ParticleSet<D>& p, double dt, Hook&& after = {}) const {
     const double h = 0.5 * dt;
     const std::size_t n = p.size();
     for (std::size_t i = 0; i < n; ++i) {
       p.v[i] += (h * p.inv_mass[i]) * p.f[i];
       p.x[i] += dt * p.v[i];
       p.w[i] += (h * p.inv_inertia[i]) * p.torque[i];
+      after(i);
     }
   }
   template <int D>
@@ -50,10 +57,13 @@ struct SymplecticEuler {
   static constexpr const char* name = "symplectic-euler";
   static constexpr int order = 1;
 
-  template <int D>
-  void initial_integrate(ParticleSet<D>& p, double dt) const {
+  template <int D, class Hook = NoHook>
+  void initial_integrate(ParticleSet<D>& p, double dt, Hook&& after = {}) const {
     const std::size_t n = p.size();
-    for (std::size_t i = 0; i < n; ++i) p.x[i] += dt * p.v[i];
+    for (std::size_t i = 0; i < n; ++i) {
+      p.x[i] += dt * p.v[i];
+      after(i);
+    }
   }
   template <int D>
   void final_integrate(ParticleSet<D>& p, double dt) const {
