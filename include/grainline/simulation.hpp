@@ -692,13 +692,20 @@ class Simulation {
     } else {
       const double lim = 0.25 * opt_.skin * opt_.skin;
       const Vec<D>* __restrict xb = x_build_.data();
+      packed_.resize(p_.size());
+      Packed* __restrict pk = packed_.data();
+      const Vec<D>* __restrict v = p_.v.data();
+      const Spin<D>* __restrict w = p_.w.data();
+      const double* __restrict rad = p_.radius.data();
       stepper_.initial_integrate(p_, dt_, [&](std::size_t i) {
         past |= !((x[i] - xb[i]).squaredNorm() <= lim);
         f[i] = (im[i] != 0.0 ? m[i] : 0.0) * g;
         tq[i] = DimTraits<D>::zero_spin();
+        pk[i] = {x[i], v[i], w[i], rad[i]};
       });
     }
     if (past) rebuild();  // (it also stops on a non-finite position)
+    if (past) pack_particles();  // the rebuild may have moved or removed particles
     compute_forces(true, /*weights_set=*/true);
     stepper_.final_integrate(p_, dt_);
     ++step_;
@@ -955,6 +962,7 @@ class Simulation {
   // ---- forces
   void compute_forces(bool update_history, bool weights_set = false) {
     const std::size_t n = p_.size();
+    if (!weights_set) pack_particles();
     if (!weights_set)
       for (std::size_t i = 0; i < n; ++i) {
         p_.f[i] = p_.is_fixed(i) ? Vec<D>::Zero() : Vec<D>(p_.mass[i] * opt_.gravity);
@@ -984,6 +992,18 @@ class Simulation {
   struct ContactSlot {
     std::uint32_t i, j, q;
   };
+  // What a contact reads of a particle, in one record (one or two cache lines per gather
+  // instead of four separate arrays). Refreshed in the drift pass; the arrays of the
+  // ParticleSet stay the public state.
+  struct alignas(16) Packed {
+    Vec<D> x, v;
+    Spin<D> w;
+    double r;
+  };
+  void pack_particles() {
+    packed_.resize(p_.size());
+    for (std::size_t i = 0; i < p_.size(); ++i) packed_[i] = {p_.x[i], p_.v[i], p_.w[i], p_.radius[i]};
+  }
 
   template <bool Periodic, bool Ledger>
   void pair_forces(double dt) {
@@ -992,18 +1012,17 @@ class Simulation {
     if (slots_.size() < pairs_.pair_count()) slots_.resize(pairs_.pair_count());
     ContactSlot* __restrict slot = slots_.data();
     std::size_t nc = 0;
-    const Vec<D>* __restrict x = p_.x.data();
-    const double* __restrict rad0 = p_.radius.data();
+    const Packed* __restrict pk = packed_.data();
     const std::uint32_t* __restrict row = pairs_.row.data();
     const std::uint32_t* __restrict partner = pairs_.partner.data();
     for (std::uint32_t i = 0; i < n; ++i) {
-      const Vec<D> xi = x[i];
-      const double ri = rad0[i];
+      const Vec<D> xi = pk[i].x;
+      const double ri = pk[i].r;
       for (std::uint32_t q = row[i]; q < row[i + 1]; ++q) {
         const std::uint32_t j = partner[q];
-        Vec<D> dx = xi - x[j];
+        Vec<D> dx = xi - pk[j].x;
         if constexpr (Periodic) dx -= shifts.shift[pairs_.image[q]];
-        const double rs = ri + rad0[j];
+        const double rs = ri + pk[j].r;
         if (dx.squaredNorm() < rs * rs) {
           slot[nc++] = {i, j, q};
         } else if constexpr (k_has_state) {
@@ -1029,25 +1048,24 @@ class Simulation {
     constexpr int S = contact::LaneContact<T, D>::spin_dim;
     alignas(64) double dx[D][W], vr[D][W], wr[S][W], rs[W], cn[W], ct[W], re[W], xi[D][W];
     const ContactSlot* __restrict slots = slots_.data();
-    const Vec<D>* __restrict x = p_.x.data();
-    const Vec<D>* __restrict v = p_.v.data();
-    const Spin<D>* __restrict w = p_.w.data();
-    const double* __restrict rad = p_.radius.data();
+    const Packed* __restrict pk = packed_.data();
     const Coefficients* __restrict coef = coef_.data();
     State* __restrict state = k_has_state ? state_.data() : nullptr;
     for (int l = 0; l < W; ++l) {
       const auto& sl = slots[b + std::min<std::size_t>(l, count - 1)];
-      Vec<D> d = x[sl.i] - x[sl.j];
+      const Packed& pi = pk[sl.i];
+      const Packed& pj = pk[sl.j];
+      Vec<D> d = pi.x - pj.x;
       if constexpr (Periodic) d -= shifts.shift[pairs_.image[sl.q]];
-      const Vec<D> vv = v[sl.i] - v[sl.j];
-      const double ri = rad[sl.i], rj = rad[sl.j];
+      const Vec<D> vv = pi.v - pj.v;
+      const double ri = pi.r, rj = pj.r;
       for (int a = 0; a < D; ++a) {
         dx[a][l] = d[a];
         vr[a][l] = vv[a];
       }
-      if constexpr (D == 2) wr[0][l] = ri * w[sl.i] + rj * w[sl.j];
+      if constexpr (D == 2) wr[0][l] = ri * pi.w + rj * pj.w;
       else {
-        const Vec3 ws = ri * w[sl.i] + rj * w[sl.j];
+        const Vec3 ws = ri * pi.w + rj * pj.w;
         for (int a = 0; a < 3; ++a) wr[a][l] = ws[a];
       }
       rs[l] = ri + rj;
@@ -1122,8 +1140,8 @@ class Simulation {
         fp[sl.i] += fv;
         fp[sl.j] -= fv;
         if constexpr (Law::frictional) {
-          tp[sl.i] -= rad[sl.i] * tv;
-          tp[sl.j] -= rad[sl.j] * tv;
+          tp[sl.i] -= pk[sl.i].r * tv;
+          tp[sl.j] -= pk[sl.j].r * tv;
         }
       } else {
         of[b + l] = fv;
@@ -1131,7 +1149,7 @@ class Simulation {
       }
       if constexpr (k_has_state)
         for (int a = 0; a < D; ++a) state[sl.q].xi[a] = xo[a][l];
-      const double rmin = std::min(rad[sl.i], rad[sl.j]);
+      const double rmin = std::min(pk[sl.i].r, pk[sl.j].r);
       if (ov[l] > frac * rmin) note_overlap(ov[l] / rmin, sl.i, sl.j);
     }
     if constexpr (Ledger) {
@@ -1210,6 +1228,7 @@ class Simulation {
   std::vector<State> state_;
   std::vector<Coefficients> coef_;  // per pair, refreshed with the list
   std::vector<ContactSlot> slots_;  // contacts of the current force evaluation
+  std::vector<Packed> packed_;      // x, v, w, r of every particle for the force loop
   std::vector<Vec<D>> out_f_;       // force on i of each contact
   std::vector<Spin<D>> out_t_;      // n x F_t of each contact (torques follow)
   std::vector<Vec<D>> x_build_;
