@@ -21,6 +21,7 @@ struct Args {
   long steps = 20000;
   double skin_dp = 0.1;
   int sort_every = 50;
+  int threads = 1;
   bool header = false;
 };
 
@@ -48,6 +49,7 @@ int run(const Args& a) {
   o.skin = a.skin_dp * 0.01;
   o.neighbor = a.neighbor == "kdtree" ? NeighborMethod::kd_tree : NeighborMethod::cell_list;
   o.sort_every_rebuilds = static_cast<std::uint32_t>(a.sort_every);
+  o.threads = a.threads;
   o.check_insertion_overlap = false;  // a settled pile overlaps by its load
   const bool is_data = a.input.size() > 5 && a.input.substr(a.input.size() - 5) == ".data";
   const auto st = is_data ? bench::read_lammps_data(a.input) : bench::read_lammps_dump(a.input);
@@ -66,10 +68,15 @@ int run(const Args& a) {
   const auto t0 = std::chrono::steady_clock::now();
   sim.run(static_cast<std::uint64_t>(a.steps));
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (a.header) std::printf("code,scene,neighbor,particles,steps,seconds,particle_steps_per_s,rebuilds,contacts,ke\n");
-  std::printf("grainline,%s,%s,%zu,%ld,%.4f,%.4e,%llu,%zu,%.4e\n", a.scene.c_str(), a.neighbor.c_str(), n, a.steps,
-              secs, n * a.steps / secs, static_cast<unsigned long long>(sim.rebuild_count()), sim.contact_count(),
-              sim.kinetic_energy());
+  if (a.header)
+    std::printf("code,scene,neighbor,particles,steps,seconds,particle_steps_per_s,rebuilds,contacts,ke,threads,x_checksum\n");
+  // A checksum of the final positions: runs that must agree bit for bit (thread counts,
+  // neighbour methods) print the same value.
+  double sum = 0;
+  for (const auto& x : sim.particles().x) sum += x.sum();
+  std::printf("grainline,%s,%s,%zu,%ld,%.4f,%.4e,%llu,%zu,%.4e,%d,%.17g\n", a.scene.c_str(), a.neighbor.c_str(), n,
+              a.steps, secs, n * a.steps / secs, static_cast<unsigned long long>(sim.rebuild_count()),
+              sim.contact_count(), sim.kinetic_energy(), a.threads, sum);
   return 0;
 }
 }  // namespace
@@ -91,10 +98,11 @@ int main(int argc, char** argv) {
     else if (k == "--neighbor") a.neighbor = val();
     else if (k == "--skin-dp") a.skin_dp = std::stod(val());
     else if (k == "--sort-every") a.sort_every = std::stoi(val());
+    else if (k == "--threads") a.threads = std::stoi(val());
     else if (k == "--header") a.header = true;
     else if (k == "--help" || k == "-h") {
       std::printf("usage: bench_throughput --scene pile2d|box3d --input FILE [--steps N] [--neighbor cell|kdtree]\n"
-                  "                        [--skin-dp 0.1] [--sort-every 50] [--header]\n");
+                  "                        [--skin-dp 0.1] [--sort-every 50] [--threads 1] [--header]\n");
       return 0;
     } else {
       std::fprintf(stderr, "unknown option %s (see --help)\n", k.c_str());

@@ -20,6 +20,10 @@
 #include <type_traits>
 #include <vector>
 
+#if defined(_OPENMP)
+#include <omp.h>
+#endif
+
 #include "grainline/analysis/contact_network.hpp"
 #include "grainline/boundary/domain.hpp"
 #include "grainline/boundary/plane_wall.hpp"
@@ -70,6 +74,11 @@ struct SimulationOptions {
 
   /// Keep an energy ledger (dashpot and friction dissipation); costs a few flops per contact.
   bool track_energy = false;
+
+  /// Threads for the contact forces of this one run (OpenMP; 1 = serial). The result is
+  /// the same bits for every thread count: contacts are found and evaluated in parallel,
+  /// but their forces are added to the particles in one fixed order.
+  int threads = 1;
 };
 
 /// Energy of the system now, and what the ledger says was dissipated (J).
@@ -109,6 +118,7 @@ class Simulation {
     require(all_finite<D>(opt.gravity), "gravity must be finite");
     require(opt.density > 0 && std::isfinite(opt.density), "density ", opt.density, " must be > 0");
     require(opt.max_overlap_fraction > 0, "max_overlap_fraction must be > 0");
+    require(opt.threads >= 1, "threads = ", opt.threads, " must be >= 1");
     opt_.domain.validate();
     dt_ = dt;
   }
@@ -900,6 +910,14 @@ class Simulation {
     x_build_.swap(xb);
   }
 
+  int threads() const {
+#if defined(_OPENMP)
+    return opt_.threads;
+#else
+    return 1;
+#endif
+  }
+
   static std::uint8_t mirror_image(std::uint8_t code) {
     // Swap digits 1 <-> 2 (+L <-> -L) on every axis.
     int c = code, out = 0, p = 1;
@@ -1034,11 +1052,38 @@ class Simulation {
     // Ledger runs one lane at a time (it needs per-contact energies); same arithmetic.
     constexpr int W = Ledger ? 1 : lanes::k_width;
     using T = std::conditional_t<Ledger, double, lanes::Batch>;
-    // One thread: each batch adds its forces right away, in contact order, which is the
-    // order pass 3 uses, so the bits are the same either way.
-    for (std::size_t b = 0; b < nc; b += W)
-      evaluate_batch<T, W, Periodic, Ledger, true>(b, std::min<std::size_t>(W, nc - b), shifts, dt);
     contacts_ += nc;
+    if (threads() == 1 || Ledger) {
+      // One thread: each batch adds its forces right away, in contact order, which is the
+      // order of pass 3, so the bits are the same either way.
+      for (std::size_t b = 0; b < nc; b += W)
+        evaluate_batch<T, W, Periodic, Ledger, true>(b, std::min<std::size_t>(W, nc - b), shifts, dt);
+      return;
+    }
+    out_f_.resize(nc);
+    out_ov_.resize(nc);
+    if constexpr (Law::frictional) out_t_.resize(nc);
+    const std::int64_t nb = static_cast<std::int64_t>((nc + W - 1) / W);
+#if defined(_OPENMP)
+#pragma omp parallel for schedule(static) num_threads(threads())
+#endif
+    for (std::int64_t bb = 0; bb < nb; ++bb) {
+      const std::size_t b = static_cast<std::size_t>(bb) * W;
+      evaluate_batch<T, W, Periodic, Ledger, false>(b, std::min<std::size_t>(W, nc - b), shifts, dt);
+    }
+    auto* __restrict f = p_.f.data();
+    auto* __restrict tq = p_.torque.data();
+    const double frac = opt_.max_overlap_fraction;
+    for (std::size_t k = 0; k < nc; ++k) {
+      const auto& sl = slots_[k];
+      f[sl.i] += out_f_[k];
+      f[sl.j] -= out_f_[k];
+      if constexpr (Law::frictional) {
+        tq[sl.i] -= pk[sl.i].r * out_t_[k];
+        tq[sl.j] -= pk[sl.j].r * out_t_[k];
+      }
+      if (out_ov_[k] > frac) note_overlap(out_ov_[k], sl.i, sl.j);
+    }
   }
 
   // Contacts b .. b+count-1 of slots_ in the lanes of T (count <= W; missing lanes repeat
@@ -1150,7 +1195,11 @@ class Simulation {
       if constexpr (k_has_state)
         for (int a = 0; a < D; ++a) state[sl.q].xi[a] = xo[a][l];
       const double rmin = std::min(pk[sl.i].r, pk[sl.j].r);
-      if (ov[l] > frac * rmin) note_overlap(ov[l] / rmin, sl.i, sl.j);
+      if constexpr (Accumulate) {
+        if (ov[l] > frac * rmin) note_overlap(ov[l] / rmin, sl.i, sl.j);
+      } else {
+        out_ov_[b + l] = ov[l] / rmin;  // checked in the serial pass (no shared writes here)
+      }
     }
     if constexpr (Ledger) {
       double vn = 0;
@@ -1231,6 +1280,7 @@ class Simulation {
   std::vector<Packed> packed_;      // x, v, w, r of every particle for the force loop
   std::vector<Vec<D>> out_f_;       // force on i of each contact
   std::vector<Spin<D>> out_t_;      // n x F_t of each contact (torques follow)
+  std::vector<double> out_ov_;      // overlap / smaller radius of each contact
   std::vector<Vec<D>> x_build_;
   neighbor::CellList<D> cells_;
   neighbor::KdTreeSearch<D> kdtree_;
