@@ -1,0 +1,213 @@
+#pragma once
+// Everything the paper measures on an ensemble of piles, accumulated realization by
+// realization in O(grid) memory and mergeable (threads, ranks): the contact-, force- and
+// RW-weighted R fields (Figs 2, Supp. 11-12), the layering field, the base-stress profiles
+// from DEM and from the random walk (Fig. 4), the mean free surface and pile shape
+// (Supp. Table 1), the orientation distribution of R in the core (Fig. 2f).
+//
+// 2D piles bin on (x, y) cells; 3D piles on axisymmetric (r, z) cells (SPEC §6).
+#include <array>
+#include <cmath>
+#include <span>
+#include <type_traits>
+#include <vector>
+
+#include "grainline/analysis/contact_network.hpp"
+#include "grainline/analysis/field.hpp"
+#include "grainline/analysis/pile_metrics.hpp"
+#include "grainline/analysis/profiles.hpp"
+#include "grainline/analysis/r_vector.hpp"
+#include "grainline/analysis/random_walk.hpp"
+#include "grainline/core/constants.hpp"
+
+namespace grainline::analysis {
+
+/// The coordinate reduction of pile fields: Cartesian in 2D, (r, z) about the z axis in 3D.
+template <int D>
+using PileCoords = std::conditional_t<D == 2, Cartesian<2>, Axisymmetric>;
+
+template <int D>
+struct PileEnsembleConfig {
+  double d_p = k_paper_diameter;
+  double cell = k_paper_diameter;  // field cells (d_p x d_p, SPEC §6)
+  /// Field extent: |x| (2D) or r (3D) up to half_width, heights base_top .. base_top + height.
+  double half_width = 0.3;
+  double height = 0.15;
+  double base_top = 0.5 * k_paper_diameter;
+  /// Base particles' profile coordinates (lateral offset in 2D, ring centres in 3D); empty
+  /// = taken from the first realization added.
+  std::vector<double> profile_coords;
+  int orientation_bins = 36;  // histogram of the angle of R in the core, over [-90, 90] deg
+};
+
+template <int D>
+class PileEnsemble {
+ public:
+  using Coords = PileCoords<D>;
+  using VField = VectorField<Coords>;
+  using SField = ScalarField<Coords>;
+
+  explicit PileEnsemble(const PileEnsembleConfig<D>& c)
+      : c_(c),
+        contact_(grid(c), coords()),
+        force_(grid(c), coords()),
+        rw_(grid(c), coords()),
+        layering_(grid(c), coords()),
+        orientation_(static_cast<std::size_t>(c.orientation_bins), 0.0) {}
+
+  /// Adds one settled pile (the network must hold its contacts and forces).
+  void add(const ContactNetwork<D>& net) {
+    // Fields: R vectors three ways, layering order.
+    const auto R = contact_vectors(net);
+    const auto Rf = force_vectors(net);
+    const auto rw = random_walk_exact(net);
+    const auto Rw = weighted_contact_vectors(net, std::span<const double>(rw.contact_load));
+    bin_vectors(contact_, net, std::span<const Vec<D>>(R.r));
+    bin_vectors(force_, net, std::span<const Vec<D>>(Rf.r));
+    bin_vectors(rw_, net, std::span<const Vec<D>>(Rw.r));
+    std::uint64_t max_order = 1;
+    for (std::size_t i = 0; i < net.size(); ++i)
+      if (net.role[i] == Role::bulk) max_order = std::max(max_order, net.order[i]);
+    std::vector<double> layer(net.size());
+    for (std::size_t i = 0; i < net.size(); ++i) layer[i] = static_cast<double>(net.order[i]) / max_order;
+    bin_scalars(layering_, net, std::span<const double>(layer));
+    for (auto* f : {&contact_, &force_, &rw_}) f->end_realization();
+    layering_.end_realization();
+
+    // Base stress, DEM and RW, with the pile axis at the origin.
+    BaseStressOptions<D> bo;
+    bo.d_p = c_.d_p;
+    bo.axis = Lateral<D>::Zero();
+    if (c_.profile_coords.empty()) c_.profile_coords = base_profile_coords(net, bo);
+    if (!dem_) {
+      dem_.emplace(c_.profile_coords);
+      rwp_.emplace(c_.profile_coords);
+    }
+    const auto dem_load = dem_boundary_load(net);
+    dem_->add(base_stress_profile(net, std::span<const double>(dem_load), c_.profile_coords, bo));
+    rwp_->add(base_stress_profile(net, std::span<const double>(rw.boundary_load), c_.profile_coords, bo));
+
+    // Shape, free surface, stranded weight, orientation of R in the core (right half).
+    const auto hp = height_profile(net, c_.base_top, Vec<D>::Zero(), c_.d_p, c_.half_width);
+    if (height_sum_.empty()) {
+      height_distance_ = hp.distance;
+      height_sum_.assign(hp.height.size(), 0.0);
+    }
+    for (std::size_t k = 0; k < std::min(hp.height.size(), height_sum_.size()); ++k) height_sum_[k] += hp.height[k];
+    const PileShape s = pile_shape(net, c_.base_top, c_.d_p);
+    shapes_.push_back(s);
+    stranded_ += rw.stranded_weight() / rw.source_weight;
+    for (std::size_t i = 0; i < net.size(); ++i) {
+      if (net.role[i] != Role::bulk || R.counted[i] == 0) continue;
+      const Vec<D>& x = net.position[i];
+      const double lateral = D == 2 ? x[0] : std::hypot(x[0], x[1]);
+      if (lateral < 0 || lateral > 0.3 * s.radius || (D == 2 && x[0] < 0)) continue;
+      // Angle of R from the downward vertical, positive outwards (away from the axis).
+      double out;
+      if constexpr (D == 2) out = R.r[i][0];
+      else out = lateral > 0 ? (R.r[i][0] * x[0] + R.r[i][1] * x[1]) / lateral : 0.0;
+      const double a = std::atan2(out, -R.r[i][D - 1]) * 180 / k_pi;
+      const int b = std::clamp(static_cast<int>((a + 90) / 180 * c_.orientation_bins), 0, c_.orientation_bins - 1);
+      orientation_[b] += 1;
+    }
+    ++realizations_;
+  }
+
+  /// Another ensemble of the same configuration (another thread's share).
+  void merge(const PileEnsemble& o) {
+    contact_.merge(o.contact_);
+    force_.merge(o.force_);
+    rw_.merge(o.rw_);
+    layering_.merge(o.layering_);
+    if (o.dem_) {
+      if (!dem_) {
+        dem_ = o.dem_;
+        rwp_ = o.rwp_;
+      } else {
+        dem_->merge(*o.dem_);
+        rwp_->merge(*o.rwp_);
+      }
+    }
+    if (height_sum_.empty()) {
+      height_sum_ = o.height_sum_;
+      height_distance_ = o.height_distance_;
+    } else {
+      for (std::size_t k = 0; k < std::min(height_sum_.size(), o.height_sum_.size()); ++k)
+        height_sum_[k] += o.height_sum_[k];
+    }
+    shapes_.insert(shapes_.end(), o.shapes_.begin(), o.shapes_.end());
+    stranded_ += o.stranded_;
+    for (std::size_t b = 0; b < orientation_.size(); ++b) orientation_[b] += o.orientation_[b];
+    realizations_ += o.realizations_;
+  }
+
+  std::size_t realizations() const { return realizations_; }
+  const VField& contact_field() const { return contact_; }
+  const VField& force_field() const { return force_; }
+  const VField& rw_field() const { return rw_; }
+  const SField& layering_field() const { return layering_; }
+  const EnsembleProfile& base_stress_dem() const { return *dem_; }
+  const EnsembleProfile& base_stress_rw() const { return *rwp_; }
+  const std::vector<PileShape>& shapes() const { return shapes_; }
+  /// Mean fraction of the weight stranded on rattlers and dead ends (RW).
+  double stranded_fraction() const { return realizations_ ? stranded_ / realizations_ : 0; }
+  /// Orientation histogram of R in the right half of the core, bins over [-90, 90] deg
+  /// from the downward vertical (positive = outwards), normalised to a density.
+  std::vector<double> orientation_density() const {
+    double s = 0;
+    for (double v : orientation_) s += v;
+    std::vector<double> d(orientation_);
+    const double w = 180.0 / orientation_.size();
+    for (auto& v : d) v = s > 0 ? v / (s * w) : 0;
+    return d;
+  }
+  /// Mean free-surface profile and the shape of the mean pile (Supp. Table 1 measures the
+  /// mean height profile).
+  HeightProfile mean_height() const {
+    HeightProfile hp;
+    hp.bin = c_.d_p;
+    hp.distance = height_distance_;
+    hp.height = height_sum_;
+    for (auto& h : hp.height) h /= std::max<std::size_t>(1, realizations_);
+    return hp;
+  }
+  PileShape mean_shape() const {
+    PileShape s;
+    shape_from_profile(mean_height(), c_.d_p, s);
+    double z = 0, zn = 0, pk = 0;
+    for (const auto& x : shapes_) {
+      z += x.coordination;
+      zn += x.coordination_non_rattlers;
+      pk += x.core_packing;
+    }
+    const double n = std::max<std::size_t>(1, shapes_.size());
+    s.coordination = z / n;
+    s.coordination_non_rattlers = zn / n;
+    s.core_packing = pk / n;
+    return s;
+  }
+  const PileEnsembleConfig<D>& config() const { return c_; }
+
+ private:
+  static Grid<2> grid(const PileEnsembleConfig<D>& c) {
+    const double lo = D == 2 ? -c.half_width : 0.0;
+    return Grid<2>::covering(Vec2(lo, c.base_top), Vec2(c.half_width, c.base_top + c.height), Vec2(c.cell, c.cell),
+                             Vec2(0.0, c.base_top));
+  }
+  static Coords coords() {
+    if constexpr (D == 2) return Cartesian<2>{};
+    else return Axisymmetric{};
+  }
+
+  PileEnsembleConfig<D> c_;
+  VField contact_, force_, rw_;
+  SField layering_;
+  std::optional<EnsembleProfile> dem_, rwp_;
+  std::vector<double> height_distance_, height_sum_;
+  std::vector<PileShape> shapes_;
+  double stranded_ = 0;
+  std::vector<double> orientation_;
+  std::size_t realizations_ = 0;
+};
+
+}  // namespace grainline::analysis
