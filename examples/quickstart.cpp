@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
     io::write_field_csv(out + "/contact_field.csv", ensemble.contact_field());
     io::write_field_csv(out + "/layering_field.csv", ensemble.layering_field());
     const auto R0 = analysis::contact_vectors(first);
-    io::write_particles_csv(out + "/particles.csv", first, &R0.r);
+    io::write_particles_csv(out + "/particles.csv", first, &R0);
 
     // Base stress: DEM and RW, ensemble mean and standard error.
     {

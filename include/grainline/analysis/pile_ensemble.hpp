@@ -88,7 +88,7 @@ class PileEnsemble {
     rwp_->add(base_stress_profile(net, std::span<const double>(rw.boundary_load), c_.profile_coords, bo));
 
     // Shape, free surface, stranded weight, orientation of R in the core (right half).
-    const auto hp = height_profile(net, c_.base_top, Vec<D>::Zero(), c_.d_p, c_.half_width);
+    const auto hp = height_profile<D>(net, c_.base_top, Vec<D>(Vec<D>::Zero()), c_.d_p, c_.half_width);
     if (height_sum_.empty()) {
       height_distance_ = hp.distance;
       height_sum_.assign(hp.height.size(), 0.0);

@@ -10,6 +10,7 @@
 #include <exception>
 #include <functional>
 #include <mutex>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -34,7 +35,7 @@ struct EnsembleOptions {
 template <class F>
 auto run_ensemble(std::size_t count, F&& f, const EnsembleOptions& opt = {}) {
   using R = decltype(f(std::size_t{0}, std::uint64_t{0}));
-  std::vector<R> results(count);
+  std::vector<std::optional<R>> results(count);  // R need not be default-constructible
   std::vector<std::exception_ptr> errors(count);
   unsigned threads = opt.threads ? opt.threads : std::max(1u, std::thread::hardware_concurrency());
   threads = static_cast<unsigned>(std::min<std::size_t>(threads, std::max<std::size_t>(count, 1)));
@@ -65,7 +66,10 @@ auto run_ensemble(std::size_t count, F&& f, const EnsembleOptions& opt = {}) {
   for (auto& t : pool) t.join();
   for (auto& e : errors)
     if (e) std::rethrow_exception(e);
-  return results;
+  std::vector<R> out;
+  out.reserve(count);
+  for (auto& r : results) out.push_back(std::move(*r));
+  return out;
 }
 
 /// A progress line on stderr: "[ 12/100] 12 % 3.4 min, about 25 min left".
