@@ -45,6 +45,21 @@ inline const char* to_string(NeighborMethod m) {
   return m == NeighborMethod::cell_list ? "cell-list" : "kd-tree";
 }
 
+/// Skipping settled work (off by default: it changes the result a little, and by how
+/// much is measured in docs/speed-accuracy.md). A mobile particle that has been quiet
+/// (|v| and R|w| below `speed`) for `quiet_time`, while all its contact partners were
+/// quiet too, goes to sleep: it is held still, and a contact between two sleepers (or a
+/// sleeper and a fixed particle) keeps the force it had instead of being evaluated. Only a
+/// particle whose net force is below `wake_force` times its weight may sleep, and a
+/// sleeper wakes as soon as a contact partner moves faster than `speed` or its net force
+/// exceeds that bound again.
+struct SleepOptions {
+  bool enabled = false;
+  double speed = 1e-4;       // m/s
+  double quiet_time = 0.02;  // s
+  double wake_force = 0.01;  // fraction of the particle's weight; also the balance needed to sleep
+};
+
 /// Settings of a simulation. Every default is the paper's or LAMMPS's unless noted.
 template <int D>
 struct SimulationOptions {
@@ -79,6 +94,8 @@ struct SimulationOptions {
   /// the same bits for every thread count: contacts are found and evaluated in parallel,
   /// but their forces are added to the particles in one fixed order.
   int threads = 1;
+
+  SleepOptions sleep{};
 };
 
 /// Energy of the system now, and what the ledger says was dissipated (J).
@@ -119,6 +136,8 @@ class Simulation {
     require(opt.density > 0 && std::isfinite(opt.density), "density ", opt.density, " must be > 0");
     require(opt.max_overlap_fraction > 0, "max_overlap_fraction must be > 0");
     require(opt.threads >= 1, "threads = ", opt.threads, " must be >= 1");
+    require(!opt.sleep.enabled || (opt.sleep.speed > 0 && opt.sleep.quiet_time >= 0 && opt.sleep.wake_force > 0),
+            "sleep options: speed and wake_force must be > 0, quiet_time >= 0");
     opt_.domain.validate();
     dt_ = dt;
   }
@@ -152,6 +171,9 @@ class Simulation {
     // next half kick is right without re-evaluating every force.
     if (!p_.is_fixed(i)) p_.f[i] = mass * opt_.gravity;
     for (auto& ws : wall_state_) ws.push_back(State{});
+    asleep_.push_back(0);
+    quiet_.push_back(0);
+    moving_.push_back(1);
     dt_checked_ = false;
     need_rebuild_ = true;
     if (!p_.is_fixed(i)) energy_ref_ += particle_energy(i);
@@ -295,6 +317,16 @@ class Simulation {
 
   double kinetic_energy() const { return p_.kinetic_energy(); }
 
+  /// Particles asleep now (SleepOptions), and whether particle i is.
+  std::size_t asleep_count() const {
+    std::size_t n = 0;
+    for (auto a : asleep_) n += a;
+    return n;
+  }
+  bool asleep(std::size_t i) const { return asleep_[i] != 0; }
+  /// Contacts whose force was reused (not evaluated) at the last step.
+  std::size_t frozen_contact_count() const { return frozen_used_; }
+
   EnergyReport energy() const {
     EnergyReport e;
     for (std::size_t i = 0; i < p_.size(); ++i) {
@@ -433,6 +465,16 @@ class Simulation {
     w.put(forces_current_);
     w.put(rebuilds_since_sort_);
     w.put_vector(x_build_, vecs);
+    w.put(opt_.sleep.enabled);
+    w.put(opt_.sleep.speed);
+    w.put(opt_.sleep.quiet_time);
+    w.put(opt_.sleep.wake_force);
+    w.put_vector(asleep_);
+    w.put_vector(moving_);
+    w.put_vector(quiet_);
+    w.put_vector(frozen_ok_);
+    w.put_vector(frozen_f_, vecs);
+    w.put_vector(frozen_t_, spin);
     w.put_vector(pairs_.row);
     w.put_vector(pairs_.partner);
     w.put_vector(pairs_.image);
@@ -523,6 +565,18 @@ class Simulation {
     s.forces_current_ = r.get<bool>();
     s.rebuilds_since_sort_ = r.get<std::uint32_t>();
     s.x_build_ = r.get_vector<Vec<D>>(vecs, vb);
+    s.opt_.sleep.enabled = r.get<bool>();
+    s.opt_.sleep.speed = r.get<double>();
+    s.opt_.sleep.quiet_time = r.get<double>();
+    s.opt_.sleep.wake_force = r.get<double>();
+    s.asleep_ = r.get_vector<std::uint8_t>();
+    s.moving_ = r.get_vector<std::uint8_t>();
+    s.quiet_ = r.get_vector<std::uint32_t>();
+    s.frozen_ok_ = r.get_vector<std::uint8_t>();
+    s.frozen_f_ = r.get_vector<Vec<D>>(vecs, vb);
+    s.frozen_t_ = r.get_vector<Spin<D>>(spin, sizeof(double));
+    require(s.asleep_.size() == n && s.moving_.size() == n && s.quiet_.size() == n, "checkpoint '", path,
+            "' is inconsistent: sleep state does not match the particles");
     s.pairs_.row = r.get_vector<std::uint32_t>();
     s.pairs_.partner = r.get_vector<std::uint32_t>();
     s.pairs_.image = r.get_vector<std::uint8_t>();
@@ -557,7 +611,7 @@ class Simulation {
  private:
   using ImageShiftsT = neighbor::ImageShifts<D>;
   static constexpr const char* k_magic = "GRAINLINE-CHECKPOINT";
-  static constexpr std::uint32_t k_format_version = 1;
+  static constexpr std::uint32_t k_format_version = 2;
 
   struct ObserverEntry {
     std::uint64_t every;
@@ -717,7 +771,9 @@ class Simulation {
     if (past) rebuild();  // (it also stops on a non-finite position)
     if (past) pack_particles();  // the rebuild may have moved or removed particles
     compute_forces(true, /*weights_set=*/true);
+    if (opt_.sleep.enabled) hold_sleepers();
     stepper_.final_integrate(p_, dt_);
+    if (opt_.sleep.enabled) update_sleep();
     ++step_;
     time_ += dt_;
     if (opt_.energy_check_every && step_ % opt_.energy_check_every == 0) check_energy();
@@ -820,6 +876,7 @@ class Simulation {
     }
     pairs_ = std::move(fresh);
     refresh_coefficients();
+    frozen_ok_.assign(pairs_.pair_count(), 0);
     find_wall_candidates(p_.x);
     built_ = true;
     need_rebuild_ = false;
@@ -857,6 +914,14 @@ class Simulation {
     std::vector<std::int64_t> new_of(n_old, -1);
     for (std::size_t k = 0; k < keep.size(); ++k) new_of[keep[k]] = static_cast<std::int64_t>(k);
     p_.reorder(keep);
+    gather_u8(asleep_, keep);
+    gather_u8(moving_, keep);
+    {
+      std::vector<std::uint32_t> q;
+      q.reserve(keep.size());
+      for (auto k : keep) q.push_back(quiet_[k]);
+      quiet_.swap(q);
+    }
     for (auto& ws : wall_state_) {
       std::vector<State> out;
       out.reserve(keep.size());
@@ -904,10 +969,96 @@ class Simulation {
     }
     for (std::size_t i = 0; i < n; ++i) pairs_.row[i + 1] += pairs_.row[i];
     refresh_coefficients();
+    frozen_ok_.assign(pairs_.pair_count(), 0);
     std::vector<Vec<D>> xb;
     xb.reserve(n);
     for (std::size_t q = 0; q < n; ++q) xb.push_back(keep[q] < x_build_.size() ? x_build_[keep[q]] : p_.x[q]);
     x_build_.swap(xb);
+  }
+
+  bool still(std::size_t i) const { return asleep_[i] != 0 || p_.inv_mass[i] == 0.0; }
+
+  static void gather_u8(std::vector<std::uint8_t>& a, const std::vector<std::uint32_t>& keep) {
+    std::vector<std::uint8_t> out;
+    out.reserve(keep.size());
+    for (auto k : keep) out.push_back(a[k]);
+    a.swap(out);
+  }
+
+  // Before the kick: a sleeper whose net force grew, or that touches a moving particle,
+  // wakes; the others keep zero force (and zero velocity), i.e. they stay where they are.
+  void hold_sleepers() {
+    for (std::size_t k = 0; k < slot_count_; ++k) {
+      const auto& sl = slots_[k];
+      if (asleep_[sl.i] && moving_[sl.j]) wake(sl.i);
+      if (asleep_[sl.j] && moving_[sl.i]) wake(sl.j);
+    }
+    const double g = opt_.gravity.norm();
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+      if (!asleep_[i]) continue;
+      const double limit = opt_.sleep.wake_force * p_.mass[i] * g;
+      if (p_.f[i].squaredNorm() > limit * limit) {
+        wake(i);
+        continue;
+      }
+      p_.f[i].setZero();
+      p_.torque[i] = DimTraits<D>::zero_spin();
+    }
+  }
+  void wake(std::size_t i) {
+    asleep_[i] = 0;
+    quiet_[i] = 0;
+  }
+
+  // After the kick: who is moving, who has been quiet long enough (with quiet partners).
+  void update_sleep() {
+    const std::size_t n = p_.size();
+    const double v2 = opt_.sleep.speed * opt_.sleep.speed;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (p_.inv_mass[i] == 0.0 || asleep_[i]) {
+        moving_[i] = 0;
+        continue;
+      }
+      const double r = p_.radius[i];
+      moving_[i] = !(p_.v[i].squaredNorm() < v2 && r * r * DimTraits<D>::spin_norm2(p_.w[i]) < v2);
+    }
+    // A particle may sleep only if no contact partner moves, and a sleeper touching a
+    // partner that moves now wakes now (so no sleeper is left touching a mover).
+    std::vector<std::uint8_t>& blocked = sleep_blocked_;
+    blocked.assign(n, 0);
+    // (Frozen contacts too: one side may have woken since the force pass.)
+    auto visit = [&](const ContactSlot& sl) {
+      if (moving_[sl.j]) {
+        blocked[sl.i] = 1;
+        if (asleep_[sl.i]) wake(sl.i);
+      }
+      if (moving_[sl.i]) {
+        blocked[sl.j] = 1;
+        if (asleep_[sl.j]) wake(sl.j);
+      }
+    };
+    for (std::size_t k = 0; k < slot_count_; ++k) visit(slots_[k]);
+    for (std::size_t k = 0; k < frozen_used_; ++k) visit(frozen_slots_[k]);
+    const auto needed = static_cast<std::uint32_t>(std::ceil(opt_.sleep.quiet_time / dt_));
+    const double g = opt_.gravity.norm();
+    for (std::size_t i = 0; i < n; ++i) {
+      if (p_.inv_mass[i] == 0.0 || asleep_[i]) continue;
+      // Quiet means slow and near equilibrium: a slow particle can still be out of balance
+      // (a stiff contact's slow mode has tiny velocities but large force swings).
+      const double limit = opt_.sleep.wake_force * p_.mass[i] * g;
+      if (moving_[i] || blocked[i] || p_.f[i].squaredNorm() > limit * limit) {
+        quiet_[i] = 0;
+        continue;
+      }
+      if (++quiet_[i] >= needed) {
+        // Held still from now on: no velocity, and no force for the next half kick.
+        asleep_[i] = 1;
+        p_.v[i].setZero();
+        p_.w[i] = DimTraits<D>::zero_spin();
+        p_.f[i].setZero();
+        p_.torque[i] = DimTraits<D>::zero_spin();
+      }
+    }
   }
 
   int threads() const {
@@ -1028,6 +1179,13 @@ class Simulation {
     const std::size_t n = p_.size();
     const ImageShiftsT shifts(opt_.domain);
     if (slots_.size() < pairs_.pair_count()) slots_.resize(pairs_.pair_count());
+    const bool sleep_on = opt_.sleep.enabled;
+    frozen_used_ = 0;
+    if (sleep_on) {
+      frozen_f_.resize(pairs_.pair_count());
+      if constexpr (Law::frictional) frozen_t_.resize(pairs_.pair_count());
+      frozen_ok_.resize(pairs_.pair_count(), 0);
+    }
     ContactSlot* __restrict slot = slots_.data();
     std::size_t nc = 0;
     const Packed* __restrict pk = packed_.data();
@@ -1042,6 +1200,21 @@ class Simulation {
         if constexpr (Periodic) dx -= shifts.shift[pairs_.image[q]];
         const double rs = ri + pk[j].r;
         const bool touching = dx.squaredNorm() < rs * rs;
+        if (sleep_on && touching) {
+          // Two still particles (asleep or fixed): reuse the force they had.
+          if (still(i) && still(j) && frozen_ok_[q]) {
+            p_.f[i] += frozen_f_[q];
+            p_.f[j] -= frozen_f_[q];
+            if constexpr (Law::frictional) {
+              p_.torque[i] -= pk[i].r * frozen_t_[q];
+              p_.torque[j] -= pk[j].r * frozen_t_[q];
+            }
+            if (frozen_slots_.size() <= frozen_used_) frozen_slots_.resize(frozen_used_ + 1024);
+            frozen_slots_[frozen_used_++] = {i, j, q};
+            continue;
+          }
+          frozen_ok_[q] = 0;
+        }
         // Measured on the benchmark scenes: branch-free pays in 3D (+19 %), the branch pays
         // in 2D (+7 %), where the pass is shorter than a mispredicted branch is costly.
         if constexpr (Ledger || D == 2) {
@@ -1063,7 +1236,8 @@ class Simulation {
     // Ledger runs one lane at a time (it needs per-contact energies); same arithmetic.
     constexpr int W = Ledger ? 1 : lanes::k_width;
     using T = std::conditional_t<Ledger, double, lanes::Batch>;
-    contacts_ += nc;
+    contacts_ += nc + frozen_used_;
+    slot_count_ = nc;
     if (threads() == 1 || Ledger) {
       // One thread: each batch adds its forces right away, in contact order, which is the
       // order of pass 3, so the bits are the same either way.
@@ -1192,6 +1366,11 @@ class Simulation {
       Spin<D> tv;
       if constexpr (D == 2) tv = to[0][l];
       else tv = Vec3(to[0][l], to[1][l], to[2][l]);
+      if (opt_.sleep.enabled && still(sl.i) && still(sl.j)) {
+        frozen_f_[sl.q] = fv;
+        if constexpr (Law::frictional) frozen_t_[sl.q] = tv;
+        frozen_ok_[sl.q] = 1;
+      }
       if constexpr (Accumulate) {
         fp[sl.i] += fv;
         fp[sl.j] -= fv;
@@ -1292,6 +1471,15 @@ class Simulation {
   std::vector<Vec<D>> out_f_;       // force on i of each contact
   std::vector<Spin<D>> out_t_;      // n x F_t of each contact (torques follow)
   std::vector<double> out_ov_;      // overlap / smaller radius of each contact
+  // Settled-work skipping (SleepOptions): per particle, per pair.
+  std::vector<std::uint8_t> asleep_, moving_, sleep_blocked_;
+  std::vector<std::uint32_t> quiet_;
+  std::vector<Vec<D>> frozen_f_;
+  std::vector<Spin<D>> frozen_t_;
+  std::vector<std::uint8_t> frozen_ok_;
+  std::size_t frozen_used_ = 0;
+  std::size_t slot_count_ = 0;  // pair contacts evaluated at the last force pass
+  std::vector<ContactSlot> frozen_slots_;  // pair contacts reused at the last force pass
   std::vector<Vec<D>> x_build_;
   neighbor::CellList<D> cells_;
   neighbor::KdTreeSearch<D> kdtree_;

@@ -33,6 +33,7 @@ struct SceneCommon {
   std::uint64_t seed = 1;
   NeighborMethod neighbor = NeighborMethod::cell_list;
   double skin = 0.1;                                     // in d_p
+  SleepOptions sleep{};  // skipping settled work: off unless asked (it moves results a little)
 };
 
 /// dt of the paper: t_coll of two d_p particles / 50, paper eq. (8).
@@ -57,6 +58,7 @@ Simulation<D, Law> make_sim(const SceneCommon& c, const Domain<D>& dom) {
   o.skin = c.skin * c.d;
   o.neighbor = c.neighbor;
   o.domain = dom;
+  o.sleep = c.sleep;
   Simulation<D, Law> sim(Law(c.contact), paper_dt(c.contact, c.d, o.density, c.steps_per_collision), o);
   sim.rng().reseed(c.seed);
   return sim;
