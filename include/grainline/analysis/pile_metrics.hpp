@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "grainline/analysis/contact_network.hpp"
+#include "grainline/analysis/profiles.hpp"
 #include "grainline/core/constants.hpp"
 #include "grainline/core/error.hpp"
 
@@ -163,39 +164,11 @@ PileShape pile_shape(const ContactNetwork<D>& net, double base_top, double d_p =
   return s;
 }
 
-/// Fill height of a silo: the mean top of the highest bulk particles in columns of one
-/// d_p across the width (2D: x; 3D: x and y), above the base surface.
+/// Fill height of a silo above the base surface: the free surface (mean top of the highest
+/// bulk particle in columns of one d_p, profiles.hpp) minus the base's top.
 template <int D>
 double fill_height(const ContactNetwork<D>& net, double base_top, double d_p = k_paper_diameter) {
-  Vec<D> lo, hi;
-  lo.setConstant(1e300);
-  hi.setConstant(-1e300);
-  bool any = false;
-  for (std::size_t i = 0; i < net.size(); ++i)
-    if (net.role[i] == Role::bulk) {
-      lo = lo.cwiseMin(net.position[i]);
-      hi = hi.cwiseMax(net.position[i]);
-      any = true;
-    }
-  require(any, "fill_height: no bulk particles");
-  const int nx = 1 + static_cast<int>((hi.x() - lo.x()) / d_p);
-  const int ny = D == 3 ? 1 + static_cast<int>((hi.y() - lo.y()) / d_p) : 1;
-  std::vector<double> top(static_cast<std::size_t>(nx) * ny, -1e300);
-  for (std::size_t i = 0; i < net.size(); ++i) {
-    if (net.role[i] != Role::bulk) continue;
-    const int ix = std::min(nx - 1, static_cast<int>((net.position[i].x() - lo.x()) / d_p));
-    const int iy = D == 3 ? std::min(ny - 1, static_cast<int>((net.position[i].y() - lo.y()) / d_p)) : 0;
-    auto& t = top[static_cast<std::size_t>(iy) * nx + ix];
-    t = std::max(t, net.position[i][D - 1] + net.radius[i]);
-  }
-  double sum = 0;
-  int n = 0;
-  for (double t : top)
-    if (t > -1e300) {
-      sum += t;
-      ++n;
-    }
-  return sum / n - base_top;
+  return free_surface_height(net, d_p) - base_top;
 }
 
 }  // namespace grainline::analysis
