@@ -125,3 +125,20 @@ TEST_CASE_TEMPLATE("elastic head-on (gamma = 0): energy error of velocity Verlet
     CHECK(std::log2(after[k - 1] / after[k]) == doctest::Approx(4.0).epsilon(0.05));
   }
 }
+
+TEST_CASE_TEMPLATE("head-on (Hertz): undamped contact time = 2.9432 delta_max / v and e = 1", Dim,
+                   std::integral_constant<int, 2>, std::integral_constant<int, 3>) {
+  constexpr int D = Dim::value;
+  // LAMMPS gran/hertz/history with gamma = 0: F = k_n sqrt(R_eff) delta^{3/2}. The contact
+  // time of the closed form at impact speed 2 v0 = 2 m/s; dt = t_c/2000 makes the
+  // integration error ~1e-6, so 1e-3 is a safe margin for the interpolated touch and
+  // separation times; e = 1 to 1e-4 (energy is conserved to O(dt^2)).
+  ContactParams p = ContactParams::paper_stiff();
+  p.gamma_n = p.gamma_t = 0;
+  const HertzHistory law(p);
+  const double r = 0.005, meff = 0.5 * k_m, reff = 0.5 * r;
+  const double tc = hertz_collision_time(p.kn, reff, meff, 2.0);
+  const auto res = head_on<D>(law, tc / 2000, r, 1.0);
+  CHECK(res.contact_time == doctest::Approx(tc).epsilon(1e-3));
+  CHECK(res.restitution == doctest::Approx(1.0).epsilon(1e-4));
+}
