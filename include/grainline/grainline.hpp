@@ -18,6 +18,7 @@
 #include "grainline/neighbor/kdtree_search.hpp"
 #include "grainline/integrate/steppers.hpp"
 #include "grainline/simulation.hpp"
+#include "grainline/observers.hpp"
 #include "grainline/deposition/region.hpp"
 #include "grainline/deposition/inserter.hpp"
 #include "grainline/deposition/pour.hpp"
