@@ -4,7 +4,9 @@
 // disks. Also: bit-identity of 1 vs 2 threads, the continuum limit's distance to the RW,
 // and the central-dip measure over a small ensemble of piles.
 //
-//   random_walk_convergence [--particles N] [--seeds S] [--ensemble E] [--out DIR]
+//   random_walk_convergence [--particles N] [--seeds S] [--ensemble E] [--out DIR] [--dem]
+// --dem: the piles are DEM narrow-source piles poured by the engine (deposition/scenes.hpp)
+// instead of ballistic (Visscher-Bolsterli) piles; slower to make, the real thing.
 // Writes DIR/random_walk_convergence.csv and DIR/random_walk_profiles.csv;
 // scripts/plot_random_walk_convergence.py draws them.
 #include <algorithm>
@@ -18,6 +20,7 @@
 #include <vector>
 
 #include "ballistic_deposition.hpp"
+#include "grainline/deposition/scenes.hpp"
 #include "grainline/analysis/drift_diffusion.hpp"
 #include "grainline/analysis/profiles.hpp"
 #include "grainline/analysis/random_walk.hpp"
@@ -58,6 +61,19 @@ double max_rel(const std::vector<double>& a, const std::vector<double>& b) {
   return m / peak;
 }
 
+bool g_dem = false;
+
+// The one place the benchmark's piles come from.
+analysis::ContactNetwork<2> make_pile(int particles, std::uint64_t seed) {
+  if (!g_dem) return bench::make_benchmark_pile(particles, seed);
+  deposition::PileConfig c;
+  c.particles = static_cast<std::uint64_t>(particles);
+  c.seed = seed;
+  auto dep = deposition::make_pile_2d(c);
+  deposition::pour_and_settle(dep.sim, dep.inserter);
+  return dep.sim.network();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -76,15 +92,16 @@ int main(int argc, char** argv) {
     else if (a == "--seeds") seeds = std::stoi(next());
     else if (a == "--ensemble") ensemble = std::stoi(next());
     else if (a == "--out") out = next();
+    else if (a == "--dem") g_dem = true;
     else {
-      std::fprintf(stderr, "usage: %s [--particles N] [--seeds S] [--ensemble E] [--out DIR]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--particles N] [--seeds S] [--ensemble E] [--out DIR] [--dem]\n", argv[0]);
       return 2;
     }
   }
 
   // The network: one function, so a DEM pile can replace it.
   ContactNetwork<2> net;
-  const double t_pile = time_it([&] { net = bench::make_benchmark_pile(particles, 1); });
+  const double t_pile = time_it([&] { net = make_pile(particles, 1); });
   const double tw = net.total_weight();
   double top = 0;
   for (std::size_t i = 0; i < net.size(); ++i)
@@ -193,7 +210,7 @@ int main(int argc, char** argv) {
     EnsembleProfile ens(coords);
     const double t_ens = time_it([&] {
       for (int s = 1; s <= ensemble; ++s) {
-        const auto pile = bench::make_benchmark_pile(particles, static_cast<std::uint64_t>(100 + s));
+        const auto pile = make_pile(particles, static_cast<std::uint64_t>(100 + s));
         const auto r = random_walk_exact(pile);
         ens.add(base_stress_profile(pile, r.boundary_load, coords, bo));
       }
