@@ -14,6 +14,15 @@
 //   s = arc length from the seed; reason = why the line stopped (the same on every row).
 // Particles (one row per particle): index id role radius weight layering A... and, with
 //   vectors, R_A... counted (number of counted downward contacts).
+// Contacts (one row per contact, as stored in the network):
+//   contact a b plane kind      a: particle index; b: the other particle's index, or -1
+//                               for a plane contact; plane: the plane's index, or -1;
+//                               kind: pair or plane
+//   p_A...                      contact point: on the line of centres, R_a - overlap/2
+//                               from a's centre (pair) or R_a - overlap (plane)
+//   n_A...                      unit normal from a towards b (towards the plane)
+//   overlap fn ft_A...          overlap (m), normal force on a (N, > 0 repulsive: it acts
+//                               along -n), tangential force on a (N)
 #include <array>
 #include <charconv>
 #include <cstddef>
@@ -166,6 +175,40 @@ template <int D>
 void write_particles_csv(const std::string& path, const analysis::ContactNetwork<D>& net,
                          const analysis::ParticleVectors<D>* vectors = nullptr) {
   detail::write_file(path, [&](std::ostream& os) { write_particles_csv(os, net, vectors); });
+}
+
+/// One row per contact: see the columns at the top of this header.
+template <int D>
+void write_contacts_csv(std::ostream& os, const analysis::ContactNetwork<D>& net) {
+  net.validate();
+  const auto axes = detail::default_axis_names<D>();
+  os << "contact,a,b,plane,kind";
+  for (const char* prefix : {"p_", "n_"})
+    for (int k = 0; k < D; ++k) os << ',' << prefix << axes[k];
+  os << ",overlap,fn";
+  for (int k = 0; k < D; ++k) os << ",ft_" << axes[k];
+  os << '\n';
+  for (std::size_t c = 0; c < net.contacts.size(); ++c) {
+    const auto& k = net.contacts[c];
+    const bool plane = k.with_plane();
+    const double reach = net.radius[k.a] - (plane ? k.overlap : 0.5 * k.overlap);
+    const Vec<D> point = net.position[k.a] + reach * k.normal;
+    os << c << ',' << k.a << ',' << (plane ? -1 : k.b) << ',' << (plane ? k.plane_index() : -1) << ','
+       << (plane ? "plane" : "pair");
+    for (int d = 0; d < D; ++d) os << ',', detail::put_number(os, point[d]);
+    for (int d = 0; d < D; ++d) os << ',', detail::put_number(os, k.normal[d]);
+    os << ',';
+    detail::put_number(os, k.overlap);
+    os << ',';
+    detail::put_number(os, k.fn);
+    for (int d = 0; d < D; ++d) os << ',', detail::put_number(os, k.ft[d]);
+    os << '\n';
+  }
+}
+
+template <int D>
+void write_contacts_csv(const std::string& path, const analysis::ContactNetwork<D>& net) {
+  detail::write_file(path, [&](std::ostream& os) { write_contacts_csv(os, net); });
 }
 
 }  // namespace grainline::io
