@@ -42,9 +42,9 @@ inline double paper_dt(const contact::ContactParams& p, double d, double density
   return contact::hooke_collision_time(p.kn, p.gamma_n, 0.5 * m) / steps_per_collision;
 }
 
-template <int D, class Region, class Law>
+template <int D, class Region, class Law, class Stepper = integrate::VelocityVerlet>
 struct Deposit {
-  Simulation<D, Law> sim;
+  Simulation<D, Law, Stepper> sim;
   BatchInserter<D, Region> inserter;
   double base_top = 0;  // height of the base surface (top of the base particles), m
   double d = k_paper_diameter;
@@ -52,14 +52,14 @@ struct Deposit {
 };
 
 namespace detail {
-template <int D, class Law>
-Simulation<D, Law> make_sim(const SceneCommon& c, const Domain<D>& dom) {
+template <int D, class Law, class Stepper = integrate::VelocityVerlet>
+Simulation<D, Law, Stepper> make_sim(const SceneCommon& c, const Domain<D>& dom) {
   SimulationOptions<D> o;
   o.skin = c.skin * c.d;
   o.neighbor = c.neighbor;
   o.domain = dom;
   o.sleep = c.sleep;
-  Simulation<D, Law> sim(Law(c.contact), paper_dt(c.contact, c.d, o.density, c.steps_per_collision), o);
+  Simulation<D, Law, Stepper> sim(Law(c.contact), paper_dt(c.contact, c.d, o.density, c.steps_per_collision), o);
   sim.rng().reseed(c.seed);
   return sim;
 }
@@ -104,9 +104,10 @@ inline double expected_heap_radius(int dim, PileSource s, std::uint64_t n) {
   return (s == PileSource::rained ? 90.0 : 94.0) * std::cbrt(n / 350000.0);
 }
 
-/// A 2D pile on a rough base (a close-packed line of fixed d_p spheres at y = 0).
-template <class Law = contact::HookeHistory>
-Deposit<2, BoxRegion<2>, Law> make_pile_2d(const PileConfig& c) {
+/// A 2D pile on a rough base (a close-packed line of fixed d_p spheres at y = 0). The
+/// integrator is a template argument so studies can compare steppers on the same scene.
+template <class Law = contact::HookeHistory, class Stepper = integrate::VelocityVerlet>
+Deposit<2, BoxRegion<2>, Law, Stepper> make_pile_2d(const PileConfig& c) {
   detail::check_common(c);
   const double d = c.d;
   const double R = expected_heap_radius(2, c.source, c.particles);
@@ -131,8 +132,9 @@ Deposit<2, BoxRegion<2>, Law> make_pile_2d(const PileConfig& c) {
   ic.sizes = c.sizes;
   ic.fraction = fraction;
   ic.total = c.particles;
-  Deposit<2, BoxRegion<2>, Law> dep{detail::make_sim<2, Law>(c, dom), BatchInserter<2, BoxRegion<2>>(ic), 0.5 * d, d,
-                                    std::string("2D pile, ") + to_string(c.source)};
+  Deposit<2, BoxRegion<2>, Law, Stepper> dep{detail::make_sim<2, Law, Stepper>(c, dom),
+                                            BatchInserter<2, BoxRegion<2>>(ic), 0.5 * d, d,
+                                            std::string("2D pile, ") + to_string(c.source)};
   const int nbase = 2 * static_cast<int>(std::ceil(hw)) + 1;
   for (const auto& x : base_line_2d(nbase, d, 0.0)) dep.sim.add_particle(x, 0.5 * d, Role::base);
   return dep;
