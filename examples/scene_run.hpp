@@ -1,0 +1,199 @@
+#pragma once
+// What the scene examples (pile_2d, silo_2d, pile_3d, silo_3d) share: the flags common to
+// every scene (size, seed, output directory, stiffness set, sleeping, stop criteria), a
+// throughput counter, and the outputs: particles CSV, contacts CSV, VTK, metrics.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "grainline/grainline.hpp"
+
+namespace scene_run {
+
+using namespace grainline;
+
+/// Flags every scene takes, and how they map onto SceneCommon and PourOptions.
+struct CommonFlags {
+  std::uint64_t seed = 1;
+  std::string out;
+  std::string stiffness = "paper";
+  double kn = 0;  // overrides the set's k_n (damping scaled to keep e = 0.70)
+  bool sleep = false;
+  double sleep_speed = SleepOptions{}.speed;
+  double sleep_force = SleepOptions{}.wake_force;
+  bool monodisperse = false;
+  double ke = 1e-12;
+  double time_limit = 200;
+  double progress_every = 30;  // wall seconds between progress lines (0 = none)
+
+  void add_to(CLI::App& app, const std::string& default_out) {
+    out = default_out;
+    app.add_option("--seed", seed, "random seed (insertion positions and sizes)");
+    app.add_option("--out", out, "output directory (created)")->capture_default_str();
+    app.add_option("--stiffness", stiffness,
+                   "contact set of SPEC 3: paper (k_n 1e5), soft (1e4: dt 3.2x longer, fewer steps) or stiff (1e6)")
+        ->check(CLI::IsMember({"paper", "soft", "stiff"}))
+        ->capture_default_str();
+    app.add_option("--kn", kn, "k_n in N/m instead of the set's (gamma_n scaled so that the restitution stays 0.70)");
+    app.add_flag("--monodisperse", monodisperse, "all grains d_p (default: uniform in [0.8, 1.2] d_p)");
+    app.add_flag("--sleep", sleep, "let quiet, balanced grains sleep (skips settled work; moves the result a little)");
+    app.add_option("--sleep-speed", sleep_speed, "with --sleep: speed below which a grain is quiet, m/s")
+        ->capture_default_str();
+    app.add_option("--sleep-force", sleep_force,
+                   "with --sleep: net force below which a quiet grain may sleep, fraction of its weight")
+        ->capture_default_str();
+    app.add_option("--ke", ke, "rest criterion: kinetic energy per grain, J")->capture_default_str();
+    app.add_option("--time-limit", time_limit, "stop after this much simulated time, s")->capture_default_str();
+    app.add_option("--progress", progress_every, "wall seconds between progress lines on stderr (0 = none)")
+        ->capture_default_str();
+  }
+
+  void apply(deposition::SceneCommon& c) const {
+    c.seed = seed;
+    if (stiffness == "soft") c.contact = contact::ContactParams::paper_soft();
+    else if (stiffness == "stiff") c.contact = contact::ContactParams::paper_stiff();
+    if (kn > 0) {
+      // Same restitution: gamma_n grows like sqrt(k_n) at fixed mass (t_coll ~ k_n^-1/2).
+      const auto ref = contact::ContactParams::paper_default();
+      c.contact = contact::ContactParams::from_kn(kn, ref.gamma_n * std::sqrt(kn / ref.kn));
+    }
+    if (monodisperse) c.sizes = SizeDistribution::monodisperse(c.d);
+    c.sleep.enabled = sleep;
+    c.sleep.speed = sleep_speed;
+    c.sleep.wake_force = sleep_force;
+  }
+
+  deposition::PourOptions pour() const {
+    deposition::PourOptions o;
+    o.ke_per_particle = ke;
+    o.time_limit = time_limit;
+    return o;
+  }
+
+  std::string stiffness_name() const {
+    return kn > 0 ? "k_n " + std::to_string(kn) + " N/m" : stiffness;
+  }
+};
+
+/// Mobile particle-steps actually integrated (the particle count grows while pouring, so
+/// steps x final N would overstate the work): an observer adds the mobile count every
+/// `every` steps.
+struct Throughput {
+  std::shared_ptr<double> particle_steps = std::make_shared<double>(0);
+  template <class Sim>
+  void attach(Sim& sim, std::uint64_t every = 100) {
+    auto ps = particle_steps;
+    sim.add_observer(every, [ps, every](const Sim& s) {
+      *ps += static_cast<double>(s.mobile_count()) * static_cast<double>(every);
+    });
+  }
+};
+
+/// Ordered key = value lines: printed, and written as metrics.csv (quantity,value).
+class Metrics {
+ public:
+  void add(const std::string& key, double v) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.6g", v);
+    rows_.emplace_back(key, buf);
+  }
+  void add(const std::string& key, const std::string& v) { rows_.emplace_back(key, v); }
+  void write(const std::string& path) const {
+    std::ofstream os(path);
+    require(static_cast<bool>(os), "cannot write '", path, "'");
+    os << "quantity,value\n";
+    for (const auto& [k, v] : rows_) os << k << ',' << v << '\n';
+  }
+  void print() const {
+    for (const auto& [k, v] : rows_) std::printf("%s = %s\n", k.c_str(), v.c_str());
+  }
+
+ private:
+  std::vector<std::pair<std::string, std::string>> rows_;
+};
+
+/// Run-time figures common to every scene: stop reason, times, throughput, mass balance.
+inline void add_run(Metrics& m, const deposition::PourResult& r, double wall, double particle_steps,
+                    std::uint64_t steps) {
+  m.add("stop_reason", deposition::to_string(r.reason));
+  m.add("poured", static_cast<double>(r.poured));
+  m.add("resting", static_cast<double>(r.resting));
+  m.add("left_domain", static_cast<double>(r.removed));
+  m.add("ke_per_particle_J", r.ke_per_particle);
+  m.add("simulated_s", r.sim_time);
+  m.add("pour_end_s", r.pour_end_time);
+  m.add("steps", static_cast<double>(steps));
+  m.add("wall_s", wall);
+  m.add("particle_steps_per_s", wall > 0 ? particle_steps / wall : 0.0);
+}
+
+/// Pile metrics (Supp. Table 1) in units of d_p.
+template <int D>
+void add_pile_shape(Metrics& m, const analysis::ContactNetwork<D>& net, double base_top, double d) {
+  const auto s = analysis::pile_shape(net, base_top, d);
+  m.add("H_P_over_dp", s.height / d);
+  m.add("R_P_over_dp", s.radius / d);
+  m.add("angle_of_repose_deg", s.angle_deg);
+  m.add("core_packing", s.core_packing);
+  m.add("coordination", s.coordination);
+  m.add("coordination_non_rattlers", s.coordination_non_rattlers);
+}
+
+/// Silo metrics in units of d_p: fill height (free surface minus base top), the height the
+/// scene builder expected for this N (packing fraction 0.82 in 2D, 0.60 in 3D), the bulk
+/// packing fraction below the fill height (grain area or volume / W x H or W x L x H), and
+/// the coordination. depth = 0 in 2D.
+template <int D>
+void add_silo(Metrics& m, const analysis::ContactNetwork<D>& net, double base_top, double d, double width,
+              double depth, const SizeDistribution& sizes) {
+  const double h = analysis::fill_height(net, base_top, d);
+  double filled = 0;
+  std::uint64_t n = 0;
+  for (std::size_t i = 0; i < net.size(); ++i) {
+    if (net.role[i] != Role::bulk) continue;
+    const double r = net.radius[i];
+    filled += D == 2 ? k_pi * r * r : 4.0 / 3.0 * k_pi * r * r * r;
+    ++n;
+  }
+  const double space = D == 2 ? width * h : width * depth * h;
+  analysis::PileShape s;
+  analysis::coordination(net, s);
+  m.add("fill_height_over_dp", h / d);
+  m.add("fill_height_expected_over_dp",
+        deposition::silo_height_for_particles(D, width / d, depth / d, n, sizes, d));
+  m.add("fill_height_over_width", h / width);
+  m.add("packing_fraction", space > 0 ? filled / space : 0.0);
+  m.add("coordination", s.coordination);
+  m.add("coordination_non_rattlers", s.coordination_non_rattlers);
+}
+
+/// Writes particles.csv, contacts.csv, particles.vtk, contacts.vtk and metrics.csv.
+template <int D>
+void write_outputs(const std::string& out, const analysis::ContactNetwork<D>& net, const Metrics& m) {
+  io::write_particles_csv(out + "/particles.csv", net);
+  io::write_contacts_csv(out + "/contacts.csv", net);
+  io::write_particles_vtk(out + "/particles.vtk", net);
+  io::write_contacts_vtk(out + "/contacts.vtk", net);
+  m.write(out + "/metrics.csv");
+}
+
+/// Attaches the throughput counter and, if asked, progress lines to a scene's simulation.
+template <class Sim>
+void prepare(Sim& sim, const CommonFlags& f, Throughput& tp) {
+  tp.attach(sim);
+  if (f.progress_every > 0) sim.add_observer(1000, progress_reporter<Sim>(stderr, f.progress_every));
+}
+
+inline void header(const std::string& description, std::uint64_t n, const CommonFlags& f) {
+  std::fprintf(stderr, "%s: %llu grains, %s stiffness, seed %llu%s\n", description.c_str(),
+               static_cast<unsigned long long>(n), f.stiffness_name().c_str(),
+               static_cast<unsigned long long>(f.seed), f.sleep ? ", sleeping on" : "");
+}
+
+}  // namespace scene_run
