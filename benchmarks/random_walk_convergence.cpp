@@ -130,7 +130,8 @@ int main(int argc, char** argv) {
   // Monte Carlo: error of the base-stress profile and of the per-particle loads.
   const std::vector<int> rws{1, 2, 5, 10, 25, 50, 100, 250, 500, 1000};
   std::ofstream csv(out + "/random_walk_convergence.csv");
-  csv << "# grainline random_walk_convergence: 2D ballistic narrow-source pile, " << particles
+  csv << "# grainline random_walk_convergence: 2D " << (g_dem ? "DEM (make_pile_2d, narrow source a)" : "ballistic")
+      << " narrow-source pile, " << particles
       << " disks, seeds " << seeds << ", 1 thread\n";
   csv << "walks_per_source,seeds,time_mean_s,time_min_s,steps_per_walk,profile_rel_l2_mean,"
          "profile_rel_l2_sd,profile_max_rel_mean,particle_rel_l2_mean\n";
