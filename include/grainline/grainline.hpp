@@ -10,6 +10,7 @@
 #include "grainline/contact/collision_time.hpp"
 #include "grainline/contact/contact_params.hpp"
 #include "grainline/contact/spring_dashpot.hpp"
+#include "grainline/contact/choose_stiffness.hpp"
 #include "grainline/boundary/domain.hpp"
 #include "grainline/boundary/particle_wall.hpp"
 #include "grainline/boundary/plane_wall.hpp"
