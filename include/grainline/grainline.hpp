@@ -33,6 +33,7 @@
 #include "grainline/analysis/drift_diffusion.hpp"
 #include "grainline/analysis/pile_metrics.hpp"
 #include "grainline/analysis/pile_ensemble.hpp"
+#include "grainline/analysis/silo_ensemble.hpp"
 #include "grainline/analysis/contact_detection.hpp"
 #include "grainline/analysis/r_vector.hpp"
 #include "grainline/analysis/field.hpp"

@@ -1,0 +1,186 @@
+#pragma once
+// What the paper measures on an ensemble of silos, accumulated realization by realization
+// and mergeable (threads, ranks), like PileEnsemble for piles: the contact-, force- and
+// RW-weighted R fields and the layering field (Fig. 3; 2D on (x, y) cells, 3D on (x, z)
+// cells averaged over the depth y), and the depth profiles of the mean contact force and
+// of the wall load from DEM and from the random walk (Fig. 4), with their Janssen fits.
+//
+// Depth profiles are sampled on fixed bins (k + 1/2) bin below each realization's own
+// free surface, so realizations of slightly different fill heights average point by point;
+// bins below a realization's base are NaN for it (EnsembleProfile skips them).
+#include <cmath>
+#include <span>
+#include <type_traits>
+#include <vector>
+
+#include "grainline/analysis/contact_network.hpp"
+#include "grainline/analysis/displacement.hpp"
+#include "grainline/analysis/field.hpp"
+#include "grainline/analysis/pile_metrics.hpp"
+#include "grainline/analysis/profiles.hpp"
+#include "grainline/analysis/r_vector.hpp"
+#include "grainline/analysis/random_walk.hpp"
+#include "grainline/core/constants.hpp"
+
+namespace grainline::analysis {
+
+/// The coordinate reduction of silo fields: Cartesian in 2D, (x, z) averaged over y in 3D.
+template <int D>
+using SiloCoords = std::conditional_t<D == 2, Cartesian<2>, DepthAveraged>;
+
+struct SiloEnsembleConfig {
+  double d_p = k_paper_diameter;
+  double cell = k_paper_diameter;  // field cells (d_p x d_p, SPEC §6)
+  /// Field extent: |x| up to half_width, heights base_top .. base_top + height.
+  double half_width = 0.11;
+  double height = 2.6;
+  double base_top = 0.5 * k_paper_diameter;
+  double depth_bin = 5.0;   // d_p (Supp. Note 2 §4.1c)
+  double max_depth = 0;     // m; the profiles' extent below the free surface (0 = height)
+};
+
+/// Mean and spread of one depth profile of the ensemble, and its Janssen fit.
+struct SiloDepthSummary {
+  std::vector<double> depth, mean, standard_error;
+  JanssenFit janssen;
+};
+
+template <int D>
+class SiloEnsemble {
+ public:
+  using Coords = SiloCoords<D>;
+  using VField = VectorField<Coords>;
+  using SField = ScalarField<Coords>;
+
+  explicit SiloEnsemble(const SiloEnsembleConfig& c)
+      : c_(c),
+        contact_(grid(c), Coords{}),
+        force_(grid(c), Coords{}),
+        rw_(grid(c), Coords{}),
+        layering_(grid(c), Coords{}),
+        fn_(depth_coords(c), false),
+        fn_rw_(depth_coords(c), false),
+        wall_dem_(depth_coords(c), false),
+        wall_rw_(depth_coords(c), false) {
+    require(c.d_p > 0 && c.cell > 0 && c.depth_bin > 0 && c.height > 0 && c.half_width > 0,
+            "SiloEnsembleConfig: d_p, cell, depth_bin, height and half_width must be > 0");
+  }
+
+  /// Adds one settled silo (the network must hold its contacts and forces).
+  void add(const ContactNetwork<D>& net) {
+    const auto R = contact_vectors(net);
+    const auto Rf = force_vectors(net);
+    const auto rw = random_walk_exact(net);
+    const auto Rw = weighted_contact_vectors(net, std::span<const double>(rw.contact_load));
+    bin_vectors(contact_, net, std::span<const Vec<D>>(R.r));
+    bin_vectors(force_, net, std::span<const Vec<D>>(Rf.r));
+    bin_vectors(rw_, net, std::span<const Vec<D>>(Rw.r));
+    const auto layer = layering_order(net);
+    bin_scalars(layering_, net, std::span<const double>(layer));
+
+    SiloProfileOptions po;
+    po.d_p = c_.d_p;
+    po.bin = c_.depth_bin;
+    const SiloProfile p = silo_profile(net, std::span<const double>(rw.contact_load), po);
+    fn_.add(resample(p.mean_fn));
+    fn_rw_.add(resample(p.mean_rw));
+    wall_dem_.add(resample(p.wall_load_dem));
+    wall_rw_.add(resample(p.wall_load_rw));
+
+    const double h = fill_height(net, c_.base_top, c_.d_p);
+    fill_sum_ += h;
+    fill_sq_ += h * h;
+    stranded_ += rw.source_weight > 0 ? rw.stranded_weight() / rw.source_weight : 0.0;
+    ++realizations_;
+  }
+
+  void merge(const SiloEnsemble& o) {
+    contact_.merge(o.contact_);
+    force_.merge(o.force_);
+    rw_.merge(o.rw_);
+    layering_.merge(o.layering_);
+    fn_.merge(o.fn_);
+    fn_rw_.merge(o.fn_rw_);
+    wall_dem_.merge(o.wall_dem_);
+    wall_rw_.merge(o.wall_rw_);
+    fill_sum_ += o.fill_sum_;
+    fill_sq_ += o.fill_sq_;
+    stranded_ += o.stranded_;
+    realizations_ += o.realizations_;
+  }
+
+  std::size_t realizations() const { return realizations_; }
+  const VField& contact_field() const { return contact_; }
+  const VField& force_field() const { return force_; }
+  const VField& rw_field() const { return rw_; }
+  const SField& layering_field() const { return layering_; }
+  /// Mean normal force per contact over T_W against depth (DEM F_n, RW F^RW).
+  const EnsembleProfile& mean_force_dem() const { return fn_; }
+  const EnsembleProfile& mean_force_rw() const { return fn_rw_; }
+  /// Load carried by the walls per depth bin over T_W (DEM: along ĝ; RW: absorbed).
+  const EnsembleProfile& wall_load_dem() const { return wall_dem_; }
+  const EnsembleProfile& wall_load_rw() const { return wall_rw_; }
+  double mean_fill_height() const { return realizations_ ? fill_sum_ / realizations_ : k_no_sample; }
+  double fill_height_sd() const {
+    if (realizations_ < 2) return k_no_sample;
+    const double n = static_cast<double>(realizations_), m = fill_sum_ / n;
+    return std::sqrt(std::max(0.0, (fill_sq_ - n * m * m) / (n - 1)));
+  }
+  double stranded_fraction() const { return realizations_ ? stranded_ / realizations_ : 0; }
+  const SiloEnsembleConfig& config() const { return c_; }
+
+  /// Mean, standard error and Janssen fit of a depth profile, over depths that lie above
+  /// the base in every realization (below the shallowest fill, the deepest bins mix the
+  /// base with grains and would bend the fit). Depth and λ in m.
+  SiloDepthSummary summary(const EnsembleProfile& e) const {
+    SiloDepthSummary s;
+    const auto m = e.mean(), se = e.standard_error();
+    const double deepest = mean_fill_height() - 2 * fill_height_sd_or0() - c_.depth_bin * c_.d_p;
+    for (std::size_t k = 0; k < m.size(); ++k) {
+      if (!std::isfinite(m[k]) || e.count()[k] < realizations_) continue;
+      if (e.coord()[k] > deepest) continue;
+      s.depth.push_back(e.coord()[k]);
+      s.mean.push_back(m[k]);
+      s.standard_error.push_back(se[k]);
+    }
+    if (s.depth.size() >= 3) {
+      // Errors weight the fit only when every point has one (2+ realizations).
+      bool all = realizations_ >= 2;
+      for (double x : s.standard_error) all = all && std::isfinite(x) && x > 0;
+      s.janssen = fit_janssen(std::span<const double>(s.depth), std::span<const double>(s.mean),
+                              all ? std::span<const double>(s.standard_error) : std::span<const double>());
+    }
+    return s;
+  }
+
+ private:
+  double fill_height_sd_or0() const {
+    const double s = fill_height_sd();
+    return std::isfinite(s) ? s : 0.0;
+  }
+  static Grid<2> grid(const SiloEnsembleConfig& c) {
+    return Grid<2>::covering(Vec2(-c.half_width, c.base_top), Vec2(c.half_width, c.base_top + c.height),
+                             Vec2(c.cell, c.cell), Vec2(0.0, c.base_top));
+  }
+  static std::vector<double> depth_coords(const SiloEnsembleConfig& c) {
+    const double bin = c.depth_bin * c.d_p;
+    const double extent = c.max_depth > 0 ? c.max_depth : c.height;
+    std::vector<double> z;
+    for (std::size_t k = 0; (k + 0.5) * bin < extent; ++k) z.push_back((k + 0.5) * bin);
+    return z;
+  }
+  std::vector<double> resample(const std::vector<double>& v) const {
+    std::vector<double> out(fn_.coord().size(), k_no_sample);
+    for (std::size_t k = 0; k < std::min(v.size(), out.size()); ++k) out[k] = v[k];
+    return out;
+  }
+
+  SiloEnsembleConfig c_;
+  VField contact_, force_, rw_;
+  SField layering_;
+  EnsembleProfile fn_, fn_rw_, wall_dem_, wall_rw_;
+  double fill_sum_ = 0, fill_sq_ = 0, stranded_ = 0;
+  std::size_t realizations_ = 0;
+};
+
+}  // namespace grainline::analysis
