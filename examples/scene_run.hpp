@@ -190,10 +190,136 @@ void prepare(Sim& sim, const CommonFlags& f, Throughput& tp) {
   if (f.progress_every > 0) sim.add_observer(1000, progress_reporter<Sim>(stderr, f.progress_every));
 }
 
+/// The scene and its settings, the first rows of every metrics file.
+inline void add_settings(Metrics& m, const std::string& description, const CommonFlags& f) {
+  m.add("scene", description);
+  m.add("sizes", f.monodisperse ? "monodisperse" : "uniform 0.8-1.2 d_p");
+  m.add("stiffness", f.stiffness_name());
+  m.add("sleep", f.sleep ? "on" : "off");
+  m.add("seed", static_cast<double>(f.seed));
+}
+
+/// Writes every output, prints the metrics, warns if the run did not come to rest.
+template <int D>
+void finish(const std::string& out, const analysis::ContactNetwork<D>& net, const Metrics& m,
+            const deposition::PourResult& r) {
+  write_outputs(out, net, m);
+  m.print();
+  if (r.reason != deposition::StopReason::settled)
+    std::fprintf(stderr, "warning: stopped on the time limit, not at rest (KE/grain %.2g J)\n", r.ke_per_particle);
+  std::printf("written to %s/ (particles.csv, contacts.csv, particles.vtk, contacts.vtk, metrics.csv)\n", out.c_str());
+}
+
+/// Runs a program body, turning a grainline::Error into a message and exit status 1.
+template <class F>
+int guarded(F&& body) {
+  try {
+    body();
+    return 0;
+  } catch (const grainline::Error& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+}
+
+inline const std::vector<std::string>& wall_names() {
+  static const std::vector<std::string> names = {"rough", "smooth_frictional", "smooth_frictionless"};
+  return names;
+}
+
+inline deposition::SiloWalls parse_walls(const std::string& w) {
+  if (w == "rough") return deposition::SiloWalls::rough;
+  if (w == "smooth_frictional") return deposition::SiloWalls::smooth_frictional;
+  require(w == "smooth_frictionless", "unknown silo walls '", w, "'");
+  return deposition::SiloWalls::smooth_frictionless;
+}
+
 inline void header(const std::string& description, std::uint64_t n, const CommonFlags& f) {
   std::fprintf(stderr, "%s: %llu grains, %s stiffness, seed %llu%s\n", description.c_str(),
                static_cast<unsigned long long>(n), f.stiffness_name().c_str(),
                static_cast<unsigned long long>(f.seed), f.sleep ? ", sleeping on" : "");
+}
+
+inline deposition::PileSource parse_source(const std::string& s) {
+  if (s == "a") return deposition::PileSource::narrow_a;
+  if (s == "b") return deposition::PileSource::narrow_b;
+  require(s == "rained", "unknown pile source '", s, "'");
+  return deposition::PileSource::rained;
+}
+
+/// A pile, 2D or 3D: build, pour and settle, write the packing and its metrics.
+template <int D>
+void run_pile(deposition::PileConfig c, const CommonFlags& flags) {
+  std::filesystem::create_directories(flags.out);
+  flags.apply(c);
+  auto dep = [&] {
+    if constexpr (D == 2) return deposition::make_pile_2d(c);
+    else return deposition::make_pile_3d(c);
+  }();
+  header(dep.description, c.particles, flags);
+  Throughput tp;
+  prepare(dep.sim, flags, tp);
+  const auto r = deposition::pour_and_settle(dep.sim, dep.inserter, flags.pour());
+  const auto net = dep.sim.network();
+  Metrics m;
+  add_settings(m, dep.description, flags);
+  add_run(m, r, r.wall_seconds, *tp.particle_steps, r.steps);
+  add_pile_shape(m, net, dep.base_top, dep.d);
+  finish(flags.out, net, m, r);
+}
+
+/// The whole silo program, 2D or 3D: flags, scene, pour, outputs. Defaults differ (the 3D
+/// default is small enough to run in minutes).
+struct SiloDefaults {
+  double width = 20, depth = 25, fill = 12;
+  const char* out = "out/silo";
+  const char* title = "";
+};
+
+template <int D>
+int silo_program(int argc, char** argv, const SiloDefaults& def) {
+  CLI::App app{def.title};
+  std::uint64_t particles = 0;
+  std::string walls = "rough";
+  double width = def.width, depth = def.depth, fill = def.fill;
+  CommonFlags flags;
+  app.add_option("--walls", walls, "rough (fixed d_p grains), smooth_frictional or smooth_frictionless planes")
+      ->check(CLI::IsMember(wall_names()))
+      ->capture_default_str();
+  app.add_option("--width", width, "inner width W_s along x, d_p (the paper: 20, and 40 in 2D)")->capture_default_str();
+  if constexpr (D == 3)
+    app.add_option("--depth", depth, "inner size along y, d_p (the paper, as read in SPEC 5: 25)")->capture_default_str();
+  app.add_option("--fill", fill, "fill height in widths (the paper: ~12); sets the grain count")->capture_default_str();
+  app.add_option("--particles", particles, "grains poured instead of --fill (0 = from --fill)");
+  flags.add_to(app, def.out);
+  CLI11_PARSE(app, argc, argv);
+
+  return guarded([&] {
+    std::filesystem::create_directories(flags.out);
+    deposition::SiloConfig c;
+    c.walls = parse_walls(walls);
+    c.width = width;
+    c.depth = depth;
+    c.particles = particles;
+    c.fill_height = fill * width;
+    flags.apply(c);
+    auto dep = [&] {
+      if constexpr (D == 2) return deposition::make_silo_2d(c);
+      else return deposition::make_silo_3d(c);
+    }();
+    header(dep.description, dep.inserter.config().total, flags);
+    Throughput tp;
+    prepare(dep.sim, flags, tp);
+    const auto r = deposition::pour_and_settle(dep.sim, dep.inserter, flags.pour());
+    const auto net = dep.sim.network();
+    Metrics m;
+    add_settings(m, dep.description, flags);
+    m.add("width_over_dp", width);
+    if constexpr (D == 3) m.add("depth_over_dp", depth);
+    add_run(m, r, r.wall_seconds, *tp.particle_steps, r.steps);
+    add_silo(m, net, dep.base_top, dep.d, width * dep.d, D == 3 ? depth * dep.d : 0.0, c.sizes);
+    finish(flags.out, net, m, r);
+  });
 }
 
 }  // namespace scene_run
