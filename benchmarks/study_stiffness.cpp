@@ -1,0 +1,171 @@
+// Study 3 of docs/speed-accuracy.md: stiffness. The paper's sets (SPEC §3) - linear
+// k_n = 1e4, 1e5, 1e6 and Hertz (k_n = 1e6 N/m^1.5) - each at dt = t_c/50 of its own
+// t_c: the cost of pouring 2D narrow-source (b) piles, and how far the contact-line field
+// (mean R vector in 2 d_p cells) and the base-stress profile move from the stiffest linear
+// set's ensemble; the noise floor says how far two ensembles of the same set lie apart by
+// chance. Then contact::choose_stiffness picks the softest set for a few tolerances.
+//   study_stiffness [--quick|--full] [--out DIR] [--seeds S] [--particles N]
+// Writes DIR/stiffness.csv and DIR/stiffness_choice.csv.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "grainline/contact/choose_stiffness.hpp"
+#include "support/study_piles.hpp"
+
+using namespace grainline;
+
+namespace {
+
+struct SetResult {
+  std::string name, law;
+  contact::ContactParams params;
+  double tc = 0, dt = 0;
+  std::vector<bench::PileRun> piles;
+};
+
+// tc: the collision time dt = tc/50 is taken from; 0 = SPEC's t_coll (the linear formula,
+// which is what deposition::paper_dt uses for every law).
+template <class Law>
+SetResult run_set(const std::string& name, const contact::ContactParams& p, int particles, int seeds, double time_limit,
+                  double tc = 0) {
+  SetResult r;
+  r.name = name;
+  r.law = Law::name();
+  r.params = p;
+  const double m = sphere_mass(0.5 * k_paper_diameter, k_paper_density);
+  const double tc_spec = contact::hooke_collision_time(p.kn, p.gamma_n, 0.5 * m);
+  r.tc = tc > 0 ? tc : tc_spec;
+  r.dt = r.tc / 50;
+  for (int s = 1; s <= seeds; ++s) {
+    deposition::PileConfig c;
+    c.steps_per_collision = 50 * tc_spec / r.tc;  // so that paper_dt gives r.tc / 50
+    c.particles = static_cast<std::uint64_t>(particles);
+    c.contact = p;
+    c.seed = static_cast<std::uint64_t>(s);
+    r.piles.push_back(bench::pour_pile<Law>(c, time_limit));
+    const auto& pr = r.piles.back();
+    std::printf("  %-14s seed %d: %s, %.2f s wall, %llu steps, phi_r %.2f deg\n", name.c_str(), s,
+                pr.ok ? (pr.settled ? "settled" : "time limit") : pr.error.c_str(), pr.wall_s,
+                static_cast<unsigned long long>(pr.steps), pr.shape.angle_deg);
+    std::fflush(stdout);
+  }
+  return r;
+}
+
+// Noise floor of a distance between two ensemble means of n realizations: sqrt(2/n) times
+// the spread of single realizations about their mean.
+double noise_floor(const std::vector<std::vector<double>>& xs, const std::vector<double>& mean) {
+  if (xs.size() < 2) return 0;
+  double s2 = 0;
+  for (const auto& x : xs) s2 += std::pow(bench::profile_rel_l2(x, mean), 2);
+  const double n = static_cast<double>(xs.size());
+  return std::sqrt(s2 / (n - 1)) * std::sqrt(2.0 / n);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const auto a = bench::parse_study_args(argc, argv);
+  const int particles = a.particles ? a.particles : (a.full ? 1500 : 300);
+  const int seeds = a.seeds ? a.seeds : (a.full ? 8 : 3);
+  const double time_limit = a.full ? 30.0 : 8.0;
+  try {
+    using P = contact::ContactParams;
+    std::vector<SetResult> sets;
+    sets.push_back(run_set<contact::HookeHistory>("hooke 1e4", P::paper_soft(), particles, seeds, time_limit));
+    sets.push_back(run_set<contact::HookeHistory>("hooke 1e5", P::paper_default(), particles, seeds, time_limit));
+    sets.push_back(run_set<contact::HookeHistory>("hooke 1e6", P::paper_stiff(), particles, seeds, time_limit));
+    // Hertz at the paper's k_n = 1e6 (LAMMPS units, N/m^2) and SPEC's dt; and a stiffer
+    // Hertz set (1e8, damping scaled like sqrt(k_n)) at dt = its own collision time / 50
+    // (two d_p grains at 3 m/s, about the speed of a grain landing from the source).
+    sets.push_back(run_set<contact::HertzHistory>("hertz 1e6", P::paper_stiff(), particles, seeds, time_limit));
+    const double m = sphere_mass(0.5 * k_paper_diameter, k_paper_density);
+    const double tc_hertz8 = contact::hertz_collision_time(1e8, 0.25 * k_paper_diameter, 0.5 * m, 3.0);
+    sets.push_back(run_set<contact::HertzHistory>("hertz 1e8", P::from_kn(1e8, 86980), particles, seeds, time_limit,
+                                                  tc_hertz8));
+    const SetResult& ref = sets[2];
+    const auto coords = bench::base_coords(ref.piles.front().net);
+    const double half_width = 0.5 * static_cast<double>(coords.size()), height = 40;  // d_p
+    auto observables = [&](const SetResult& s, std::vector<std::vector<double>>& prof,
+                           std::vector<std::vector<double>>& field) {
+      for (const auto& p : s.piles)
+        if (p.ok) {
+          prof.push_back(bench::base_stress(p.net, coords));
+          field.push_back(bench::contact_line_field(p.net, half_width, height));
+        }
+    };
+    std::vector<std::vector<double>> ref_prof, ref_field;
+    observables(ref, ref_prof, ref_field);
+    const auto ref_prof_mean = bench::mean_profile(ref_prof), ref_field_mean = bench::mean_profile(ref_field);
+    const double prof_floor = noise_floor(ref_prof, ref_prof_mean), field_floor = noise_floor(ref_field, ref_field_mean);
+
+    auto csv = bench::open_csv(a, "stiffness.csv",
+                               "study_stiffness: " + std::to_string(seeds) + " narrow-source (b) piles of " +
+                                   std::to_string(particles) + " grains per set, dt = t_c/50, reference hooke 1e6");
+    csv << "set,law,kn,tc_s,dt_s,piles_ok,piles_settled,wall_s_mean,steps_mean,phi_r_mean_deg,phi_r_sd_deg,"
+           "contacts_per_grain,field_rel_l2,field_noise_floor,profile_rel_l2,profile_noise_floor,field_excess,"
+           "profile_excess,first_error\n";
+    std::vector<contact::StiffnessOption> options;
+    std::printf("\n%-10s %10s %8s %10s %8s %12s %12s\n", "set", "dt [s]", "wall s", "steps", "phi_r", "field dev",
+                "profile dev");
+    for (const auto& s : sets) {
+      std::vector<std::vector<double>> prof, field;
+      observables(s, prof, field);
+      int ok = 0, settled = 0;
+      std::string first_error;
+      for (const auto& p : s.piles)
+        if (!p.ok && first_error.empty()) first_error = p.error;
+      for (auto& ch : first_error)
+        if (ch == '"' || ch == ',') ch = ';';
+      double wall = 0, steps = 0, phi = 0, phi2 = 0, z = 0;
+      for (const auto& p : s.piles) {
+        if (!p.ok) continue;
+        ++ok;
+        settled += p.settled;
+        wall += p.wall_s;
+        steps += static_cast<double>(p.steps);
+        phi += p.shape.angle_deg;
+        phi2 += p.shape.angle_deg * p.shape.angle_deg;
+        z += p.shape.coordination;
+      }
+      const double n = ok > 0 ? ok : 1, phim = phi / n;
+      const double phisd = ok > 1 ? std::sqrt(std::max(0.0, (phi2 - n * phim * phim) / (n - 1))) : 0.0;
+      const double fd = ok ? bench::profile_rel_l2(bench::mean_profile(field), ref_field_mean) : std::nan("");
+      const double pd = ok ? bench::profile_rel_l2(bench::mean_profile(prof), ref_prof_mean) : std::nan("");
+      // What the set moves beyond chance: the distance with the noise floor taken out in quadrature.
+      const double fx = std::sqrt(std::max(0.0, fd * fd - field_floor * field_floor));
+      const double px = std::sqrt(std::max(0.0, pd * pd - prof_floor * prof_floor));
+      csv << s.name << ',' << s.law << ',' << s.params.kn << ',' << s.tc << ',' << s.dt << ',' << ok << ',' << settled
+          << ',' << wall / n << ',' << steps / n << ',' << phim << ',' << phisd << ',' << z / n << ',' << fd << ','
+          << field_floor << ',' << pd << ',' << prof_floor << ',' << (ok ? fx : std::nan("")) << ','
+          << (ok ? px : std::nan("")) << ",\"" << first_error << "\"\n";
+      std::printf("%-10s %10.3e %8.2f %10.0f %8.2f %12.4f %12.4f\n", s.name.c_str(), s.dt, wall / n, steps / n, phim,
+                  fd, pd);
+      // The chooser's deviation: the larger of the two excesses (a set must keep both). A set
+      // whose piles all failed is no candidate.
+      if (ok) options.push_back({s.name, s.tc, std::max(fx, px), s.params});
+    }
+    std::printf("noise floor (two ensembles of the reference set): field %.4f, profile %.4f\n", field_floor, prof_floor);
+    auto choice = bench::open_csv(a, "stiffness_choice.csv",
+                                  "contact::choose_stiffness on the excess deviations of stiffness.csv (max of field and profile)");
+    choice << "tolerance,chosen,chosen_dt_s\n";
+    for (double tol : {0.02, 0.05, 0.1, 0.2, 0.3, 0.5}) {
+      try {
+        const auto& c = contact::choose_stiffness(options, tol);
+        choice << tol << ',' << c.name << ',' << c.collision_time / 50 << '\n';
+        std::printf("tolerance %.2f -> %s\n", tol, c.name.c_str());
+      } catch (const grainline::Error& e) {
+        choice << tol << ",none,\n";
+        std::printf("tolerance %.2f -> %s\n", tol, e.what());
+      }
+    }
+  } catch (const grainline::Error& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+  std::printf("\nwrote %s/stiffness.csv, stiffness_choice.csv\n", a.out.c_str());
+  return 0;
+}
