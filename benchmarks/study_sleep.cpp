@@ -3,7 +3,8 @@
 // against how much the final pile moves: the angle of repose, the base-stress profile
 // (relative L2 to the same seed without sleep) and the contact network (Jaccard overlap of
 // the contacts, by grain id). The floor is the same pile without sleep at a dt changed by
-// 1e-6 (relative): how far chaos alone moves a pile. Skipping settled work is correct by
+// 1e-6 (relative): how far chaos alone moves a pile. Each pile then runs 0.2 s longer at
+// rest, timed apart: the quiet scene where sleeping should pay. Skipping settled work is correct by
 // construction (tests/engine/test_sleep.cpp: no sleeper touches a mover); the question here
 // is whether it pays.
 //   study_sleep [--quick|--full] [--out DIR] [--seeds S] [--particles N]
@@ -52,7 +53,7 @@ int main(int argc, char** argv) {
   const auto a = bench::parse_study_args(argc, argv);
   const int particles = a.particles ? a.particles : (a.full ? 1500 : 400);
   const int seeds = a.seeds ? a.seeds : (a.full ? 4 : 2);
-  const double time_limit = a.full ? 30.0 : 10.0;
+  const double time_limit = a.full ? 30.0 : 10.0, rest_time = 0.2;
   std::vector<Variant> variants;
   variants.push_back({"off", SleepOptions{}});
   variants.push_back({"off, dt x (1 + 1e-6)", SleepOptions{}, 50.00005});
@@ -70,32 +71,36 @@ int main(int argc, char** argv) {
         c.seed = static_cast<std::uint64_t>(s);
         c.sleep = variants[v].sleep;
         c.steps_per_collision = variants[v].steps_per_collision;
-        runs[v].push_back(bench::pour_pile(c, time_limit));
+        runs[v].push_back(bench::pour_pile(c, time_limit, rest_time));
         const auto& r = runs[v].back();
-        std::printf("  seed %d %-38s %s, %.2f s wall, %zu asleep, phi_r %.2f\n", s, variants[v].name.c_str(),
-                    r.ok ? (r.settled ? "settled" : "time limit") : r.error.c_str(), r.wall_s, r.asleep,
-                    r.shape.angle_deg);
+        std::printf("  seed %d %-38s %s, %.2f s wall (+ %.2f s at rest), %zu asleep, phi_r %.2f\n", s,
+                    variants[v].name.c_str(), r.ok ? (r.settled ? "settled" : "time limit") : r.error.c_str(), r.wall_s,
+                    r.rest_wall_s, r.asleep, r.shape.angle_deg);
         std::fflush(stdout);
       }
     auto csv = bench::open_csv(a, "sleep.csv",
                                "study_sleep: " + std::to_string(seeds) + " narrow-source (b) piles of " +
                                    std::to_string(particles) + " grains per variant, compared seed by seed with sleep off");
-    csv << "variant,enabled,speed,quiet_time,wake_force,piles_ok,wall_s_mean,speedup,asleep_fraction,phi_r_mean_deg,"
-           "dphi_r_abs_mean_deg,profile_rel_l2_mean,contact_jaccard_mean\n";
-    std::printf("\n%-38s %8s %8s %8s %8s %10s %9s\n", "variant", "wall s", "speed-up", "asleep", "|dphi|", "profile",
-                "jaccard");
+    csv << "variant,enabled,speed,quiet_time,wake_force,piles_ok,wall_s_mean,speedup,rest_wall_s_mean,rest_speedup,"
+           "asleep_fraction,phi_r_mean_deg,dphi_r_abs_mean_deg,profile_rel_l2_mean,contact_jaccard_mean,"
+           "coordination_mean,dcoordination_abs_mean\n";
+    std::printf("\n%-38s %8s %8s %8s %8s %8s %8s %9s %7s\n", "variant", "wall s", "speed-up", "rest x", "asleep",
+                "|dphi|", "profile", "jaccard", "|dZ|");
     const auto coords = bench::base_coords(runs[0][0].net);
-    double wall_off = 0;
-    for (const auto& r : runs[0]) wall_off += r.wall_s;
+    double wall_off = 0, rest_off = 0;
+    for (const auto& r : runs[0]) wall_off += r.wall_s, rest_off += r.rest_wall_s;
     for (std::size_t v = 0; v < variants.size(); ++v) {
       int ok = 0;
-      double wall = 0, asleep = 0, phi = 0, dphi = 0, prof = 0, jac = 0;
+      double wall = 0, rest = 0, asleep = 0, phi = 0, dphi = 0, prof = 0, jac = 0, z = 0, dz = 0;
       for (int s = 0; s < seeds; ++s) {
         const auto& r = runs[v][static_cast<std::size_t>(s)];
         const auto& ref = runs[0][static_cast<std::size_t>(s)];
         if (!r.ok || !ref.ok) continue;
         ++ok;
         wall += r.wall_s;
+        rest += r.rest_wall_s;
+        z += r.shape.coordination;
+        dz += std::abs(r.shape.coordination - ref.shape.coordination);
         asleep += static_cast<double>(r.asleep) / static_cast<double>(particles);
         phi += r.shape.angle_deg;
         dphi += std::abs(r.shape.angle_deg - ref.shape.angle_deg);
@@ -105,10 +110,11 @@ int main(int argc, char** argv) {
       const double n = ok > 0 ? ok : 1;
       const auto& so = variants[v].sleep;
       csv << '"' << variants[v].name << "\"," << so.enabled << ',' << so.speed << ',' << so.quiet_time << ','
-          << so.wake_force << ',' << ok << ',' << wall / n << ',' << wall_off / wall << ',' << asleep / n << ','
-          << phi / n << ',' << dphi / n << ',' << prof / n << ',' << jac / n << '\n';
-      std::printf("%-38s %8.2f %8.2f %8.2f %8.2f %10.4f %9.3f\n", variants[v].name.c_str(), wall / n, wall_off / wall,
-                  asleep / n, dphi / n, prof / n, jac / n);
+          << so.wake_force << ',' << ok << ',' << wall / n << ',' << wall_off / wall << ',' << rest / n << ','
+          << rest_off / rest << ',' << asleep / n << ',' << phi / n << ',' << dphi / n << ',' << prof / n << ','
+          << jac / n << ',' << z / n << ',' << dz / n << '\n';
+      std::printf("%-38s %8.2f %8.2f %8.2f %8.2f %8.2f %8.4f %9.3f %7.3f\n", variants[v].name.c_str(), wall / n,
+                  wall_off / wall, rest_off / rest, asleep / n, dphi / n, prof / n, jac / n, dz / n);
     }
   } catch (const grainline::Error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

@@ -25,6 +25,7 @@ struct PileRun {
   double sim_time = 0;
   bool settled = false;     // KE criterion reached (else: the time limit)
   std::size_t asleep = 0;   // particles asleep at the end (SleepOptions)
+  double rest_wall_s = 0;   // wall time of the extra run at rest (rest_time), if asked
   double base_top = 0;
   analysis::ContactNetwork<2> net;
   analysis::PileShape shape;
@@ -32,9 +33,11 @@ struct PileRun {
 
 /// Pours a 2D narrow-source (b) pile (the smaller of the paper's 2D sources, SPEC §5)
 /// with the given law and stepper and returns it at rest (KE < 1e-12 J per grain) or at
-/// the time limit. A guard failure is caught and reported, not thrown.
+/// the time limit, then (rest_time > 0) runs that much longer at rest, timed apart: the
+/// quiet scene where skipping settled work should pay. A guard failure is caught and
+/// reported, not thrown.
 template <class Law = contact::HookeHistory, class Stepper = integrate::VelocityVerlet>
-PileRun pour_pile(deposition::PileConfig c, double time_limit) {
+PileRun pour_pile(deposition::PileConfig c, double time_limit, double rest_time = 0) {
   PileRun r;
   c.source = deposition::PileSource::narrow_b;
   try {
@@ -46,6 +49,8 @@ PileRun pour_pile(deposition::PileConfig c, double time_limit) {
     r.steps = res.steps;
     r.sim_time = res.sim_time;
     r.settled = res.reason == deposition::StopReason::settled;
+    if (rest_time > 0)
+      r.rest_wall_s = time_it([&] { dep.sim.run(static_cast<std::uint64_t>(rest_time / dep.sim.dt())); });
     r.asleep = dep.sim.asleep_count();
     r.base_top = dep.base_top;
     r.net = dep.sim.network();

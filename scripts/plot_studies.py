@@ -1,0 +1,237 @@
+#!/usr/bin/python3
+"""Charts of the speed-against-accuracy studies (benchmarks/study_*.cpp, docs/speed-accuracy.md).
+
+usage: plot_studies.py [DIR]   (default docs/speed-accuracy)
+Reads DIR/{timestep,stability,stiffness,sleep,neighbor}.csv (those present) and writes one
+PNG per study beside them. Runs with Debian's python3 (python3-matplotlib).
+"""
+import csv
+import math
+import os
+import sys
+
+try:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+except ModuleNotFoundError as e:
+    sys.exit(f"plot_studies.py: the Python module '{e.name}' is missing from {sys.executable}.\n"
+             f"Run it with Debian's /usr/bin/python3 (apt-get install python3-matplotlib).")
+
+
+def rows(path):
+    with open(path) as f:
+        lines = [l for l in f if not l.startswith("#")]
+    return list(csv.DictReader(lines))
+
+
+def num(r, k):
+    try:
+        return float(r[k])
+    except (KeyError, ValueError):
+        return math.nan
+
+
+def comment(path):
+    with open(path) as f:
+        first = f.readline()
+    return first[1:].strip() if first.startswith("#") else ""
+
+
+def save(fig, out):
+    fig.tight_layout()
+    fig.savefig(out, dpi=130)
+    plt.close(fig)
+    print(out)
+
+
+def plot_timestep(d):
+    path = os.path.join(d, "timestep.csv")
+    rs = rows(path)
+    fig, ax = plt.subplots(2, 2, figsize=(10, 7.5))
+    for integ, mk in (("velocity-verlet", "o-"), ("symplectic-euler", "s--")):
+        sel = [r for r in rs if r["integrator"] == integ]
+        n = [num(r, "N") for r in sel]
+        ax[0, 0].loglog(n, [abs(num(r, "restitution_rel_error")) for r in sel], mk, label=f"{integ}: restitution")
+        ax[0, 0].loglog(n, [abs(num(r, "contact_time_rel_error")) for r in sel], mk, alpha=0.5,
+                        label=f"{integ}: contact time")
+        ax[0, 1].loglog(n, [num(r, "drop_balance_error") for r in sel], mk, label=integ)
+        wall = [num(r, "pile_wall_s_mean") for r in sel]
+        ax[1, 0].semilogx(wall, [num(r, "profile_rel_l2_to_ref") for r in sel], mk, label=integ)
+        for w, r in zip(wall, sel):
+            ax[1, 0].annotate(f"N={int(num(r, 'N'))}", (w, num(r, "profile_rel_l2_to_ref")), fontsize=6)
+        ax[1, 1].errorbar(n, [num(r, "phi_r_mean_deg") for r in sel], yerr=[num(r, "phi_r_sd_deg") for r in sel],
+                          fmt=mk, capsize=3, label=integ)
+    if rs:
+        ax[1, 0].axhline(num(rs[0], "profile_noise_floor"), color="gray", ls=":", label="noise floor (ensemble vs ensemble)")
+    ax[0, 0].set(xlabel="N (dt = t_c / N)", ylabel="|relative error|", title="head-on collision vs closed form")
+    ax[0, 1].set(xlabel="N (dt = t_c / N)", ylabel="|E_mech + dissipated - E_0| / dissipated",
+                 title="energy-ledger balance, settling drop")
+    ax[1, 0].set(xlabel="wall time per pile (s)", ylabel="base-stress rel. L2 to finest-dt ensemble",
+                 title="pile observable against cost")
+    ax[1, 1].set(xscale="log", xlabel="N (dt = t_c / N)", ylabel="angle of repose (deg)", title="phi_r (mean +- sd)")
+    for a in ax.flat:
+        a.grid(alpha=0.3)
+        a.legend(fontsize=7)
+    fig.suptitle("Study 1: time step x integrator - " + comment(path)[:150], fontsize=8)
+    save(fig, os.path.join(d, "timestep.png"))
+
+
+def plot_stability(d):
+    path = os.path.join(d, "stability.csv")
+    rs = rows(path)
+    scenes = ["collision", "column", "pour"]
+    combos = []
+    for r in rs:
+        k = (r["law"].split("/")[0], r["set"])
+        if k not in combos:
+            combos.append(k)
+    integs = ["velocity-verlet", "symplectic-euler"]
+    fig, ax = plt.subplots(1, len(scenes), figsize=(13, 4.2), sharey=True)
+    w = 0.38
+    for si, sc in enumerate(scenes):
+        a = ax[si]
+        for ii, integ in enumerate(integs):
+            for ci, (law, st) in enumerate(combos):
+                m = [r for r in rs if r["scene"] == sc and r["integrator"] == integ and r["law"].startswith(law)
+                     and r["set"] == st]
+                if not m:
+                    continue
+                r = m[0]
+                x = ci + (ii - 0.5) * w
+                kind = r["failure"]
+                color = {"guard": "tab:green", "silent": "tab:red", "none": "tab:gray"}[kind]
+                a.bar(x, num(r, "stable_max_tc"), w, color=color, hatch="//" if ii else None, edgecolor="k", lw=0.5)
+                a.text(x, num(r, "stable_max_tc"), f"{num(r, 'stable_max_tc'):.2f}", ha="center", va="bottom",
+                       fontsize=6)
+                a.plot([ci - w, ci + w], [num(r, "guard_limit_tc")] * 2, "k-", lw=2)
+        a.set_xticks(range(len(combos)))
+        a.set_xticklabels([f"{l}\n{s}" for l, s in combos], fontsize=8)
+        a.set_title(sc)
+        a.grid(axis="y", alpha=0.3)
+    ax[0].set_ylabel("largest stable dt / t_c")
+    from matplotlib.patches import Patch
+    from matplotlib.lines import Line2D
+    ax[-1].legend(handles=[Patch(color="tab:green", label="beyond: run-time guard stops it"),
+                           Patch(color="tab:red", label="beyond: silent (no error)"),
+                           Patch(facecolor="white", edgecolor="k", label="velocity Verlet"),
+                           Patch(facecolor="white", edgecolor="k", hatch="//", label="symplectic Euler"),
+                           Line2D([], [], color="k", lw=2, label="construction check refuses above")],
+                  fontsize=7, loc="upper right")
+    fig.suptitle("Study 2: stability map - " + comment(path)[:150], fontsize=8)
+    save(fig, os.path.join(d, "stability.png"))
+
+
+def plot_stiffness(d):
+    path = os.path.join(d, "stiffness.csv")
+    rs = rows(path)
+    names = [r["set"] for r in rs]
+    fig, ax = plt.subplots(1, 2, figsize=(10, 3.8))
+    x = range(len(rs))
+    ax[0].bar(x, [num(r, "wall_s_mean") for r in rs], color="tab:blue")
+    for i, r in enumerate(rs):
+        label = "failed" if num(r, "piles_ok") == 0 else ("not at rest" if num(r, "piles_settled") == 0 else "")
+        ax[0].text(i, num(r, "wall_s_mean") if label != "failed" else 0, label, ha="center", va="bottom", fontsize=7,
+                   color="red")
+    ax[0].set_xticks(list(x))
+    ax[0].set_xticklabels(names, fontsize=8)
+    ax[0].set_ylabel("wall time per pile (s)")
+    ax[0].set_title("cost of one pile (dt = t_c/50 of each set)", fontsize=9)
+    w = 0.38
+    ax[1].bar([i - w / 2 for i in x], [num(r, "field_rel_l2") for r in rs], w, label="contact-line field")
+    ax[1].bar([i + w / 2 for i in x], [num(r, "profile_rel_l2") for r in rs], w, label="base-stress profile")
+    if rs:
+        ax[1].axhline(num(rs[0], "field_noise_floor"), color="tab:blue", ls=":", label="noise floor (field)")
+        ax[1].axhline(num(rs[0], "profile_noise_floor"), color="tab:orange", ls=":", label="noise floor (profile)")
+    ax[1].set_xticks(list(x))
+    ax[1].set_xticklabels(names, fontsize=8)
+    ax[1].set_ylabel("rel. L2 to the hooke 1e6 ensemble")
+    ax[1].set_title("how far the observables move", fontsize=9)
+    ax[1].legend(fontsize=7)
+    for a in ax:
+        a.grid(axis="y", alpha=0.3)
+    fig.suptitle("Study 3: stiffness - " + comment(path)[:150], fontsize=8)
+    save(fig, os.path.join(d, "stiffness.png"))
+
+
+def plot_sleep(d):
+    path = os.path.join(d, "sleep.csv")
+    rs = rows(path)
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4))
+    for r in rs:
+        x = num(r, "profile_rel_l2_mean")
+        ax[0].plot(x, num(r, "speedup"), "o", color="tab:blue")
+        ax[0].plot(x, num(r, "rest_speedup"), "^", color="tab:green")
+        ax[0].annotate(r["variant"], (x, num(r, "speedup")), fontsize=6)
+        ax[1].plot(num(r, "dphi_r_abs_mean_deg"), num(r, "speedup"), "o", color="tab:blue")
+        ax[1].plot(num(r, "dphi_r_abs_mean_deg"), num(r, "rest_speedup"), "^", color="tab:green")
+        ax[1].annotate(f"{r['variant'].split(' (')[0]} ({100 * num(r, 'asleep_fraction'):.0f} % asleep)",
+                       (num(r, "dphi_r_abs_mean_deg"), num(r, "rest_speedup")), fontsize=6)
+    ax[0].plot([], [], "o", color="tab:blue", label="pour and settle")
+    ax[0].plot([], [], "^", color="tab:green", label="0.2 s more at rest")
+    ax[0].set(xlabel="base-stress rel. L2 to the same pile without sleep", ylabel="speed-up (wall, off / variant)",
+              yscale="log")
+    ax[1].set(xlabel="|change of phi_r| (deg) against the same pile without sleep", ylabel="speed-up", yscale="log")
+    ax[0].legend(fontsize=7)
+    for a in ax:
+        a.axhline(1, color="gray", ls=":")
+        a.grid(alpha=0.3)
+    fig.suptitle("Study 4: skipping settled work - " + comment(path)[:150], fontsize=8)
+    save(fig, os.path.join(d, "sleep.png"))
+
+
+def plot_neighbor(d):
+    path = os.path.join(d, "neighbor.csv")
+    rs = rows(path)
+    fig, ax = plt.subplots(1, 4, figsize=(15, 3.8))
+    for dim, mk in (("2", "o"), ("3", "s")):
+        for meth, ls in (("cell-list", "-"), ("kd-tree", "--")):
+            sel = [r for r in rs if r["part"] == "scaling" and r["dim"] == dim and r["method"] == meth]
+            ax[0].semilogx([num(r, "particles") for r in sel], [num(r, "ns_per_particle_step") for r in sel],
+                           mk + ls, label=f"{dim}D {meth}")
+            sel = [r for r in rs if r["part"] == "skin" and r["dim"] == dim and r["method"] == meth]
+            ax[1].semilogx([num(r, "skin_dp") for r in sel], [num(r, "ns_per_particle_step") for r in sel], mk + ls,
+                           label=f"{dim}D {meth}")
+        sel = [r for r in rs if r["part"] == "sort" and r["dim"] == dim]
+        ax[2].plot(range(len(sel)), [num(r, "ns_per_particle_step") for r in sel], mk + "-", label=f"{dim}D")
+        ax[2].set_xticks(range(len(sel)))
+        ax[2].set_xticklabels([r["sort_every"] for r in sel])
+    ax[0].set(xlabel="particles", ylabel="ns per particle-step", title="O(N): flat is linear", ylim=(0, None))
+    ax[1].set(xlabel="skin (d_p)", ylabel="ns per particle-step", title="skin (rebuilds vs pairs)", ylim=(0, None))
+    ax[2].set(xlabel="sort every ... rebuilds (0 = never)", ylabel="ns per particle-step",
+              title="spatial sort (shuffled insertion)", ylim=(0, None))
+    labels, vals = [], []
+    for dim in ("2", "3"):
+        for part, thr, lab in (("threads", "1", "1 run, 1 thread"), ("threads", "2", "1 run, 2 threads"),
+                               ("ensemble-serial", "1", "2 runs, one after other"),
+                               ("ensemble-parallel", "1", "2 runs, side by side")):
+            m = [r for r in rs if r["part"] == part and r["dim"] == dim and r["threads"] == thr]
+            if m:
+                labels.append(f"{dim}D: {lab}")
+                vals.append(num(m[0], "particle_steps_per_s"))
+    ax[3].barh(range(len(vals)), vals, color="tab:purple")
+    ax[3].set_yticks(range(len(vals)))
+    ax[3].set_yticklabels(labels, fontsize=7)
+    ax[3].set(xlabel="particle-steps per second (all runs)", title="threads vs ensemble")
+    for a in ax[:3]:
+        a.grid(alpha=0.3)
+        a.legend(fontsize=7)
+    fig.suptitle("Studies 5-6: neighbour search and threads - " + comment(path)[:150], fontsize=8)
+    save(fig, os.path.join(d, "neighbor.png"))
+
+
+def main():
+    d = sys.argv[1] if len(sys.argv) > 1 else "docs/speed-accuracy"
+    done = 0
+    for name, f in (("timestep", plot_timestep), ("stability", plot_stability), ("stiffness", plot_stiffness),
+                    ("sleep", plot_sleep), ("neighbor", plot_neighbor)):
+        if os.path.exists(os.path.join(d, name + ".csv")):
+            f(d)
+            done += 1
+    if not done:
+        sys.exit(f"plot_studies.py: no study CSV in {d}; run benchmarks/run_studies.sh first")
+
+
+if __name__ == "__main__":
+    main()
