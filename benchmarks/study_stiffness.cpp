@@ -55,16 +55,6 @@ SetResult run_set(const std::string& name, const contact::ContactParams& p, int 
   return r;
 }
 
-// Noise floor of a distance between two ensemble means of n realizations: sqrt(2/n) times
-// the spread of single realizations about their mean.
-double noise_floor(const std::vector<std::vector<double>>& xs, const std::vector<double>& mean) {
-  if (xs.size() < 2) return 0;
-  double s2 = 0;
-  for (const auto& x : xs) s2 += std::pow(bench::profile_rel_l2(x, mean), 2);
-  const double n = static_cast<double>(xs.size());
-  return std::sqrt(s2 / (n - 1)) * std::sqrt(2.0 / n);
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -100,7 +90,8 @@ int main(int argc, char** argv) {
     std::vector<std::vector<double>> ref_prof, ref_field;
     observables(ref, ref_prof, ref_field);
     const auto ref_prof_mean = bench::mean_profile(ref_prof), ref_field_mean = bench::mean_profile(ref_field);
-    const double prof_floor = noise_floor(ref_prof, ref_prof_mean), field_floor = noise_floor(ref_field, ref_field_mean);
+    const double prof_floor = bench::noise_floor(ref_prof, ref_prof_mean),
+                 field_floor = bench::noise_floor(ref_field, ref_field_mean);
 
     auto csv = bench::open_csv(a, "stiffness.csv",
                                "study_stiffness: " + std::to_string(seeds) + " narrow-source (b) piles of " +
@@ -114,35 +105,18 @@ int main(int argc, char** argv) {
     for (const auto& s : sets) {
       std::vector<std::vector<double>> prof, field;
       observables(s, prof, field);
-      int ok = 0, settled = 0;
-      std::string first_error;
-      for (const auto& p : s.piles)
-        if (!p.ok && first_error.empty()) first_error = p.error;
-      for (auto& ch : first_error)
-        if (ch == '"' || ch == ',') ch = ';';
-      double wall = 0, steps = 0, phi = 0, phi2 = 0, z = 0;
-      for (const auto& p : s.piles) {
-        if (!p.ok) continue;
-        ++ok;
-        settled += p.settled;
-        wall += p.wall_s;
-        steps += static_cast<double>(p.steps);
-        phi += p.shape.angle_deg;
-        phi2 += p.shape.angle_deg * p.shape.angle_deg;
-        z += p.shape.coordination;
-      }
-      const double n = ok > 0 ? ok : 1, phim = phi / n;
-      const double phisd = ok > 1 ? std::sqrt(std::max(0.0, (phi2 - n * phim * phim) / (n - 1))) : 0.0;
+      const auto m = bench::summarize(s.piles);
+      const int ok = m.ok;
       const double fd = ok ? bench::profile_rel_l2(bench::mean_profile(field), ref_field_mean) : std::nan("");
       const double pd = ok ? bench::profile_rel_l2(bench::mean_profile(prof), ref_prof_mean) : std::nan("");
       // What the set moves beyond chance: the distance with the noise floor taken out in quadrature.
       const double fx = std::sqrt(std::max(0.0, fd * fd - field_floor * field_floor));
       const double px = std::sqrt(std::max(0.0, pd * pd - prof_floor * prof_floor));
-      csv << s.name << ',' << s.law << ',' << s.params.kn << ',' << s.tc << ',' << s.dt << ',' << ok << ',' << settled
-          << ',' << wall / n << ',' << steps / n << ',' << phim << ',' << phisd << ',' << z / n << ',' << fd << ','
+      csv << s.name << ',' << s.law << ',' << s.params.kn << ',' << s.tc << ',' << s.dt << ',' << ok << ',' << m.settled
+          << ',' << m.wall_s << ',' << m.steps << ',' << m.phi_mean << ',' << m.phi_sd << ',' << m.coordination << ',' << fd << ','
           << field_floor << ',' << pd << ',' << prof_floor << ',' << (ok ? fx : std::nan("")) << ','
-          << (ok ? px : std::nan("")) << ",\"" << first_error << "\"\n";
-      std::printf("%-10s %10.3e %8.2f %10.0f %8.2f %12.4f %12.4f\n", s.name.c_str(), s.dt, wall / n, steps / n, phim,
+          << (ok ? px : std::nan("")) << ",\"" << m.first_error << "\"\n";
+      std::printf("%-10s %10.3e %8.2f %10.0f %8.2f %12.4f %12.4f\n", s.name.c_str(), s.dt, m.wall_s, m.steps, m.phi_mean,
                   fd, pd);
       // The chooser's deviation: the larger of the two excesses (a set must keep both). A set
       // whose piles all failed is no candidate.

@@ -122,13 +122,8 @@ int main(int argc, char** argv) {
     for (const auto& p : ref->piles)
       if (p.ok) ref_profiles.push_back(bench::base_stress(p.net, coords));
     const auto ref_mean = bench::mean_profile(ref_profiles);
-    // Noise floor: how far an ensemble mean of `seeds` piles lies from another one by chance,
-    // estimated from the spread of single reference piles about their mean.
-    double single2 = 0;
-    for (const auto& p : ref_profiles) single2 += std::pow(bench::profile_rel_l2(p, ref_mean), 2);
-    const double nref = static_cast<double>(ref_profiles.size());
-    const double single = nref > 1 ? std::sqrt(single2 / (nref - 1)) : 0.0;
-    const double floor = single * std::sqrt(2.0 / nref);
+    // Noise floor: how far an ensemble mean of `seeds` piles lies from another one by chance.
+    const double floor = bench::noise_floor(ref_profiles, ref_mean);
 
     auto csv = bench::open_csv(a, "timestep.csv",
                                "study_timestep: dt = t_c/N x integrator; head-on collision (paper default set, 2D), "
@@ -140,29 +135,19 @@ int main(int argc, char** argv) {
     std::printf("\n%-17s %4s %10s %10s %10s %10s %8s %9s %10s\n", "integrator", "N", "e err", "t_c err",
                 "E balance", "pile s", "phi_r", "profile", "(floor)");
     for (const auto& r : rows) {
-      int ok = 0, settled = 0;
-      double wall = 0, steps = 0, phi = 0, phi2 = 0;
+      const auto m = bench::summarize(r.piles);
       std::vector<std::vector<double>> profs;
-      for (const auto& p : r.piles) {
-        if (!p.ok) continue;
-        ++ok;
-        settled += p.settled;
-        wall += p.wall_s;
-        steps += static_cast<double>(p.steps);
-        phi += p.shape.angle_deg;
-        phi2 += p.shape.angle_deg * p.shape.angle_deg;
-        profs.push_back(bench::base_stress(p.net, coords));
-      }
-      const double nk = ok > 0 ? ok : 1;
-      const double phim = phi / nk, phisd = ok > 1 ? std::sqrt(std::max(0.0, (phi2 - nk * phim * phim) / (nk - 1))) : 0.0;
+      for (const auto& p : r.piles)
+        if (p.ok) profs.push_back(bench::base_stress(p.net, coords));
+      const int ok = m.ok;
       const double dist = ok > 0 ? bench::profile_rel_l2(bench::mean_profile(profs), ref_mean) : std::nan("");
       const double e_err = (r.coll.restitution - e_exact) / e_exact, t_err = (r.coll.contact_time - tc) / tc;
       csv << r.stepper << ',' << r.n << ',' << r.dt << ',' << r.coll.restitution << ',' << e_err << ',' << t_err << ','
           << (r.drop.ok ? r.drop.balance_error : std::nan("")) << ',' << r.drop.wall_s << ',' << ok << ','
-          << wall / nk << ',' << steps / nk << ',' << settled << ',' << phim << ',' << phisd << ',' << dist << ','
+          << m.wall_s << ',' << m.steps << ',' << m.settled << ',' << m.phi_mean << ',' << m.phi_sd << ',' << dist << ','
           << floor << '\n';
       std::printf("%-17s %4d %10.2e %10.2e %10.2e %10.2f %8.2f %9.4f %10.4f\n", r.stepper.c_str(), r.n, e_err, t_err,
-                  r.drop.balance_error, wall / nk, phim, dist, floor);
+                  r.drop.balance_error, m.wall_s, m.phi_mean, dist, floor);
     }
     std::printf("\nwrote %s/timestep.csv\n", a.out.c_str());
   } catch (const grainline::Error& e) {

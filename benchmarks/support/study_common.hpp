@@ -90,4 +90,14 @@ inline std::vector<double> mean_profile(const std::vector<std::vector<double>>& 
   return m;
 }
 
+/// Noise floor of the distance between two ensemble means of n realizations each:
+/// sqrt(2/n) times the spread of single realizations about their mean (0 for n < 2).
+inline double noise_floor(const std::vector<std::vector<double>>& xs, const std::vector<double>& mean) {
+  if (xs.size() < 2) return 0;
+  double s2 = 0;
+  for (const auto& x : xs) s2 += std::pow(profile_rel_l2(x, mean), 2);
+  const double n = static_cast<double>(xs.size());
+  return std::sqrt(s2 / (n - 1)) * std::sqrt(2.0 / n);
+}
+
 }  // namespace grainline::bench

@@ -2,6 +2,7 @@
 // Small 2D narrow-source piles for the speed-against-accuracy studies, and the pile
 // observables they compare: angle of repose, base-stress profile (DEM loads, SPEC §6) on
 // fixed coordinates, and the binned contact-line field (R vectors of the contact network).
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -60,6 +61,40 @@ PileRun pour_pile(deposition::PileConfig c, double time_limit, double rest_time 
     r.error = e.what();
   }
   return r;
+}
+
+/// Means over the piles of an ensemble that ran to the end (failed ones are counted apart).
+struct PileSummary {
+  int ok = 0, settled = 0;
+  double wall_s = 0, steps = 0, phi_mean = 0, phi_sd = 0, coordination = 0;
+  std::string first_error;  // of the first failed pile, commas and quotes made CSV-safe
+};
+
+inline PileSummary summarize(const std::vector<PileRun>& piles) {
+  PileSummary m;
+  double phi2 = 0;
+  for (const auto& p : piles) {
+    if (!p.ok) {
+      if (m.first_error.empty()) m.first_error = p.error;
+      continue;
+    }
+    ++m.ok;
+    m.settled += p.settled;
+    m.wall_s += p.wall_s;
+    m.steps += static_cast<double>(p.steps);
+    m.phi_mean += p.shape.angle_deg;
+    phi2 += p.shape.angle_deg * p.shape.angle_deg;
+    m.coordination += p.shape.coordination;
+  }
+  for (auto& ch : m.first_error)
+    if (ch == '"' || ch == ',') ch = ';';
+  const double n = m.ok > 0 ? m.ok : 1;
+  m.wall_s /= n;
+  m.steps /= n;
+  m.phi_mean /= n;
+  m.coordination /= n;
+  m.phi_sd = m.ok > 1 ? std::sqrt(std::max(0.0, (phi2 - n * m.phi_mean * m.phi_mean) / (n - 1))) : 0.0;
+  return m;
 }
 
 /// Coordinates of the base-stress profile: the base particles' x (the pile axis at the

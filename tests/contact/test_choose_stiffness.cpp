@@ -7,6 +7,7 @@
 
 #include "grainline/contact/choose_stiffness.hpp"
 #include "grainline/core/constants.hpp"
+#include "../support/errors.hpp"
 
 using namespace grainline;
 using namespace grainline::contact;
@@ -21,14 +22,7 @@ std::vector<StiffnessOption> paper_sets() {
           hooke_option("k_n = 1e6", ContactParams::paper_stiff(), k_m, 0.0)};
 }
 
-std::string error_of(auto&& f) {
-  try {
-    f();
-  } catch (const grainline::Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using grainline::test::error_of;
 }  // namespace
 
 TEST_CASE("choose_stiffness: picks the softest set within the tolerance; a tolerance equal to a deviation admits it") {

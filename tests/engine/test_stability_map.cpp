@@ -10,6 +10,7 @@
 
 #include "grainline/boundary/particle_wall.hpp"
 #include "grainline/simulation.hpp"
+#include "../support/errors.hpp"
 
 using namespace grainline;
 using namespace grainline::contact;
@@ -20,14 +21,7 @@ const double k_m = sphere_mass(0.5 * k_d, 2500);
 const ContactParams k_p = ContactParams::paper_default();
 const double k_tc = hooke_collision_time(k_p.kn, k_p.gamma_n, 0.5 * k_m);
 
-std::string error_of(auto&& f) {
-  try {
-    f();
-  } catch (const grainline::Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using grainline::test::error_of;
 
 template <class Stepper>
 double collision_restitution(double dt) {
