@@ -170,9 +170,8 @@ def plot_sleep(d):
                        (num(r, "dphi_r_abs_mean_deg"), num(r, "rest_speedup")), fontsize=6)
     ax[0].plot([], [], "o", color="tab:blue", label="pour and settle")
     ax[0].plot([], [], "^", color="tab:green", label="0.2 s more at rest")
-    ax[0].set(xlabel="base-stress rel. L2 to the same pile without sleep", ylabel="speed-up (wall, off / variant)",
-              yscale="log")
-    ax[1].set(xlabel="|change of phi_r| (deg) against the same pile without sleep", ylabel="speed-up", yscale="log")
+    ax[0].set(xlabel="base-stress rel. L2 to the same pile without sleep", ylabel="speed-up (wall, off / variant)")
+    ax[1].set(xlabel="|change of phi_r| (deg) against the same pile without sleep", ylabel="speed-up")
     ax[0].legend(fontsize=7)
     for a in ax:
         a.axhline(1, color="gray", ls=":")
