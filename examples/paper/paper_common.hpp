@@ -13,6 +13,7 @@
 #include <mutex>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -154,12 +155,65 @@ inline double profile_integral(const std::vector<double>& coord, const std::vect
   return 2 * profile_distance(coord, fin, zero, dim);
 }
 
+/// A dip measured between fixed windows rather than at the profile's maximum: 1 - (mean
+/// over |x| <= centre) / (mean over shoulder_lo <= |x| <= shoulder_hi). The maximum of a
+/// noisy profile is biased upwards and its jackknife error hardly falls with the ensemble
+/// size; this ratio of two window means is smooth in the data, so its jackknife error
+/// falls like 1/sqrt(n). Negative: more stress under the apex than on the shoulders.
+struct WindowDip {
+  double dip = analysis::k_no_sample, standard_error = analysis::k_no_sample;
+};
+
+inline WindowDip window_dip(const analysis::EnsembleProfile& e, double centre, double shoulder_lo,
+                            double shoulder_hi) {
+  const auto& x = e.coord();
+  auto ratio_parts = [&](const std::vector<double>& v) {
+    double c = 0, s = 0;
+    int nc = 0, ns = 0;
+    for (std::size_t k = 0; k < x.size(); ++k) {
+      if (!std::isfinite(v[k])) continue;
+      const double a = std::abs(x[k]);
+      if (a <= centre) c += v[k], ++nc;
+      if (a >= shoulder_lo && a <= shoulder_hi) s += v[k], ++ns;
+    }
+    return std::pair{nc ? c / nc : analysis::k_no_sample, ns ? s / ns : analysis::k_no_sample};
+  };
+  WindowDip w;
+  const auto& kept = e.kept();
+  const std::size_t n = kept.size();
+  if (n < 2) return w;
+  std::vector<double> cs(n), ss(n);
+  double ct = 0, st = 0;
+  for (std::size_t r = 0; r < n; ++r) {
+    std::tie(cs[r], ss[r]) = ratio_parts(kept[r]);
+    ct += cs[r];
+    st += ss[r];
+  }
+  w.dip = 1 - ct / st;
+  std::vector<double> loo(n);
+  double mean = 0;
+  for (std::size_t r = 0; r < n; ++r) {
+    loo[r] = 1 - (ct - cs[r]) / (st - ss[r]);
+    mean += loo[r] / static_cast<double>(n);
+  }
+  double q = 0;
+  for (double v : loo) q += (v - mean) * (v - mean);
+  w.standard_error = std::sqrt(q * static_cast<double>(n - 1) / static_cast<double>(n));
+  return w;
+}
+
+/// Windows of window_dip for a pile of radius R_P: centre |x| <= 0.05 R_P (at least 2 d_p),
+/// shoulders 0.15 - 0.45 R_P (where the paper's Fig. 4 profiles peak).
+inline WindowDip pile_window_dip(const analysis::EnsembleProfile& e, double radius, double d_p) {
+  return window_dip(e, std::max(0.05 * radius, 2 * d_p), 0.15 * radius, 0.45 * radius);
+}
+
 /// The central dip measured on the first n realizations, for growing n: how its
 /// jackknife error falls with the ensemble size (rows n, dip_dem, se_dem, dip_rw, se_rw).
 inline void write_dip_scaling(const std::string& path, const analysis::EnsembleProfile& dem,
-                              const analysis::EnsembleProfile& rw) {
+                              const analysis::EnsembleProfile& rw, double radius, double d_p) {
   std::ofstream os(path);
-  os << "n,dip_dem,dip_dem_stderr,dip_rw,dip_rw_stderr\n";
+  os << "n,dip_dem,dip_dem_stderr,dip_rw,dip_rw_stderr,wdip_dem,wdip_dem_stderr,wdip_rw,wdip_rw_stderr\n";
   const std::size_t N = dem.realizations();
   std::vector<std::size_t> ns;
   for (std::size_t n = 2; n < N; n *= 2) ns.push_back(n);
@@ -171,8 +225,26 @@ inline void write_dip_scaling(const std::string& path, const analysis::EnsembleP
       b.add(rw.kept()[k]);
     }
     const auto da = analysis::central_dip(a), db = analysis::central_dip(b);
-    os << n << ',' << da.dip << ',' << da.standard_error << ',' << db.dip << ',' << db.standard_error << '\n';
+    const auto wa = pile_window_dip(a, radius, d_p), wb = pile_window_dip(b, radius, d_p);
+    os << n << ',' << da.dip << ',' << da.standard_error << ',' << db.dip << ',' << db.standard_error << ','
+       << wa.dip << ',' << wa.standard_error << ',' << wb.dip << ',' << wb.standard_error << '\n';
   }
+}
+
+/// Every realization's profile (rows: realization, method, then one value per point), so a
+/// later analysis can resample the ensemble.
+inline void write_profile_realizations(const std::string& path, const analysis::EnsembleProfile& dem,
+                                       const analysis::EnsembleProfile& rw, double unit, double d_p) {
+  std::ofstream os(path);
+  os << "realization,method";
+  for (double x : dem.coord()) os << ',' << x / d_p;
+  os << '\n';
+  for (auto [name, e] : {std::pair{"dem", &dem}, std::pair{"rw", &rw}})
+    for (std::size_t r = 0; r < e->kept().size(); ++r) {
+      os << r << ',' << name;
+      for (double v : e->kept()[r]) os << ',' << v * unit;
+      os << '\n';
+    }
 }
 
 // ------------------------------------------------------------------------------ piles
@@ -273,10 +345,11 @@ void run_pile_case(const PileCase& pc, const Knobs& k) {
     const auto hp = e.mean_height();
     for (std::size_t j = 0; j < hp.height.size(); ++j) os << hp.distance[j] / d << ',' << hp.height[j] / d << '\n';
   }
-  write_dip_scaling(dir + "/dip_scaling.csv", a, b);
+  const auto shape = e.mean_shape();
+  write_dip_scaling(dir + "/dip_scaling.csv", a, b, shape.radius, d);
+  write_profile_realizations(dir + "/base_stress_realizations.csv", a, b, unit, d);
 
   Summary s;
-  const auto shape = e.mean_shape();
   const auto dd = analysis::central_dip(a), dr = analysis::central_dip(b);
   s.put("case", pc.name);
   s.put("dim", D);
@@ -302,6 +375,17 @@ void run_pile_case(const PileCase& pc, const Knobs& k) {
   };
   s.put("realizations_for_2sigma_dem", needed(dd));
   s.put("realizations_for_2sigma_rw", needed(dr));
+  const auto wd = pile_window_dip(a, shape.radius, d), wr = pile_window_dip(b, shape.radius, d);
+  s.put("window_dip_dem", wd.dip);
+  s.put("window_dip_dem_stderr", wd.standard_error);
+  s.put("window_dip_rw", wr.dip);
+  s.put("window_dip_rw_stderr", wr.standard_error);
+  auto wneeded = [&](const WindowDip& x) {
+    return x.dip > 0 ? static_cast<double>(e.realizations()) * std::pow(2 * x.standard_error / x.dip, 2)
+                     : analysis::k_no_sample;
+  };
+  s.put("window_realizations_for_2sigma_dem", wneeded(wd));
+  s.put("window_realizations_for_2sigma_rw", wneeded(wr));
   s.put("rw_dem_profile_distance", profile_distance(a.coord(), am, bm, D));
   s.put("dem_profile_integral", profile_integral(a.coord(), am, D));
   s.put("rw_profile_integral", profile_integral(b.coord(), bm, D));
