@@ -218,13 +218,22 @@ def fig4(out, printed):
         axes[-1, 0].set_xlabel("x (or r) / $d_p$")
         save(fig, os.path.join(out, "fig4_piles.png"), printed)
         fig, ax = plt.subplots(figsize=(6, 4))
-        for n, t in cases:
+        for n, t in [c for c in cases if c[0] in ("pile2d_narrow", "pile2d_rained")]:
             rows = read_csv(os.path.join(out, n, "dip_scaling.csv"))
             if len(rows) < 2:
                 continue
             ns = [int(r["n"]) for r in rows]
-            ax.loglog(ns, [num(r["dip_dem_stderr"]) for r in rows], "o-", label=f"{t}: DEM error")
-            ax.loglog(ns, [num(r["dip_rw_stderr"]) for r in rows], "s--", label=f"{t}: RW error")
+            line, = ax.loglog(ns, [num(r["dip_dem_stderr"]) for r in rows], "o-", label=f"{t}: max dip, DEM")
+            ax.loglog(ns, [num(r["dip_rw_stderr"]) for r in rows], "s--", color=line.get_color(),
+                      label=f"{t}: max dip, RW")
+            if "wdip_dem_stderr" in rows[0]:
+                ax.loglog(ns, [num(r["wdip_dem_stderr"]) for r in rows], "^:", color=line.get_color(),
+                          label=f"{t}: window dip, DEM")
+        if ax.lines:
+            n0 = ax.lines[0].get_xdata()
+            y0 = ax.lines[0].get_ydata()
+            ax.loglog(n0, [y0[0] * math.sqrt(n0[0] / n) for n in n0], color="0.6", lw=3, alpha=0.4,
+                      label="$1/\\sqrt{n}$")
         ax.set_xlabel("realizations n")
         ax.set_ylabel("jackknife standard error of the dip")
         ax.legend(fontsize=6)

@@ -51,6 +51,9 @@ void add_common(CLI::App* c, Knobs& k) {
   c->add_option("--threads", k.threads, "realizations poured at once (0 = all cores)");
   c->add_option("--seed", k.seed, "ensemble seed (realization k gets its own seed from it)")->capture_default_str();
   c->add_flag("--force", k.force, "pour again even if the case's folder holds an ensemble of the same size");
+  c->add_option("--case", k.only,
+                "run only this case (repeatable): pile2d_narrow, pile2d_rained, pile2d_mono, pile3d_narrow, "
+                "pile3d_rained, silo2d_rough, silo2d_smooth, silo2d_frictionless, silo3d_rough");
 }
 void add_pile(CLI::App* c, PileKnobs& p, bool with_3d) {
   c->add_option("--particles", p.particles, "grains per 2D pile (paper: ~6000)")->capture_default_str();

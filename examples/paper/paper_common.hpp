@@ -3,6 +3,7 @@
 // ensemble, analysed, written as CSV into its own folder), for piles and for silos, in 2D
 // and 3D. A case whose folder already holds a summary of the same size is reused, so
 // fig4 and supp11 draw the ensembles fig2 and fig3 poured (--force pours again).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -32,6 +33,10 @@ struct Knobs {
   std::uint64_t seed = 1;
   std::string out = "out/paper";
   bool force = false;            // pour again even if the case's CSV exist
+  std::vector<std::string> only; // run only these cases (empty: all of the subcommand's)
+  bool wanted(const std::string& name) const {
+    return only.empty() || std::find(only.begin(), only.end(), name) != only.end();
+  }
 };
 
 /// One summary.csv: ordered (quantity, value) rows.
@@ -262,6 +267,7 @@ struct PileCase {
 template <int D>
 void run_pile_case(const PileCase& pc, const Knobs& k) {
   const std::string dir = k.out + "/" + pc.name;
+  if (!k.wanted(pc.name)) return;
   if (!k.force && cached(dir, pc.scene.particles, k.realizations)) {
     std::printf("%s: reusing %s (same size; --force pours again)\n", pc.name.c_str(), dir.c_str());
     return;
@@ -412,6 +418,7 @@ struct SiloCase {
 template <int D>
 void run_silo_case(const SiloCase& sc, const Knobs& k) {
   const std::string dir = k.out + "/" + sc.name;
+  if (!k.wanted(sc.name)) return;
   deposition::SiloConfig scene = sc.scene;
   const double d = scene.d;
   if (scene.fill_height <= 0) scene.fill_height = 12 * scene.width;

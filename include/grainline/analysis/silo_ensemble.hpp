@@ -8,6 +8,7 @@
 // Depth profiles are sampled on fixed bins (k + 1/2) bin below each realization's own
 // free surface, so realizations of slightly different fill heights average point by point;
 // bins below a realization's base are NaN for it (EnsembleProfile skips them).
+#include <algorithm>
 #include <cmath>
 #include <span>
 #include <type_traits>
