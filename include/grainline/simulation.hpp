@@ -378,13 +378,37 @@ class Simulation {
   void for_each_contact(F&& f) const {
     const ImageShiftsT shifts(opt_.domain);
     const bool periodic = opt_.domain.any_periodic();
-    for (std::uint32_t i = 0; i < p_.size(); ++i) {
+    const std::uint32_t listed = listed_rows();
+    for (std::uint32_t i = 0; i < listed; ++i) {
       for (std::uint32_t q = pairs_.row[i]; q < pairs_.row[i + 1]; ++q) {
         const std::uint32_t j = pairs_.partner[q];
         const Vec<D> xj = periodic ? Vec<D>(p_.x[j] + shifts.shift[pairs_.image[q]]) : p_.x[j];
         contact::ContactKinematics<D> k;
         if (!pair_kinematics(i, j, xj, k)) continue;
         State s = state_at(q);
+        f(i, static_cast<std::int32_t>(j), k, law_.template evaluate<D>(k, pair_coefficients(i, j), s, 0.0));
+      }
+    }
+    // Particles not in the pair list yet (added since the last step) have no history; the
+    // next step refuses them if they overlap, but "now" includes them: search directly
+    // (a batch against the packing, or everything before the first step; O(n) per particle).
+    for (std::uint32_t i = listed; i < p_.size(); ++i) {
+      for (std::uint32_t j = 0; j < i; ++j) {
+        if (p_.is_fixed(i) && p_.is_fixed(j)) continue;
+        Vec<D> xj = p_.x[j];
+        if (periodic) {  // nearest image
+          double best = HUGE_VAL;
+          for (const auto& sh : shifts.shift) {
+            const double d2 = (p_.x[i] - (p_.x[j] + sh)).squaredNorm();
+            if (d2 < best) {
+              best = d2;
+              xj = p_.x[j] + sh;
+            }
+          }
+        }
+        contact::ContactKinematics<D> k;
+        if (!pair_kinematics(i, j, xj, k)) continue;
+        State s{};
         f(i, static_cast<std::int32_t>(j), k, law_.template evaluate<D>(k, pair_coefficients(i, j), s, 0.0));
       }
     }
@@ -656,8 +680,7 @@ class Simulation {
     double u = 0;
     const ImageShiftsT shifts(opt_.domain);
     const bool periodic = opt_.domain.any_periodic();
-    const std::uint32_t npairs_rows = built_ ? static_cast<std::uint32_t>(p_.size()) : 0;
-    for (std::uint32_t i = 0; i < npairs_rows; ++i)
+    for (std::uint32_t i = 0; i < listed_rows(); ++i)
       for (std::uint32_t q = pairs_.row[i]; q < pairs_.row[i + 1]; ++q) {
         const std::uint32_t j = pairs_.partner[q];
         const Vec<D> xj = periodic ? Vec<D>(p_.x[j] + shifts.shift[pairs_.image[q]]) : p_.x[j];
@@ -674,6 +697,13 @@ class Simulation {
           u += wall_law_[w].template elastic_energy<D>(p_.radius[i] - d, p_.radius[i], wall_state_[w][i]);
       }
     return u;
+  }
+
+  /// Particles covered by the pair list: those added since the last rebuild (an insertion
+  /// batch, or every particle before the first step) have no row yet.
+  std::uint32_t listed_rows() const {
+    if (!built_) return 0;
+    return static_cast<std::uint32_t>(std::min<std::size_t>(pairs_.row.size() - 1, p_.size()));
   }
 
   State state_at(std::uint32_t q) const {
