@@ -73,8 +73,13 @@ struct SimulationOptions {
   std::uint32_t sort_every_rebuilds = 50;
 
   // Stability guard.
-  /// Refuse dt above this fraction of the one-contact stability limit 2/omega.
-  double max_dt_fraction_of_limit = 1.0;
+  /// Refuse dt above this fraction of the one-contact stability limit 2/omega. Not 1: a
+  /// grain with many contacts has faster modes than one contact, and the stability map
+  /// (docs/speed-accuracy.md, study 2) shows columns and pours going unstable at
+  /// 0.43-0.48 t_c, below the one-contact limit 0.634 t_c, often without a run-time
+  /// symptom the guard could catch. 0.65 x 0.634 = 0.41 t_c refuses that band; the
+  /// paper's t_c/50 is 20 times inside. Set 1 to reach the one-contact limit at your risk.
+  double max_dt_fraction_of_limit = 0.65;
   /// Impact speed used to size the Hertz stiffness in the dt check, m/s.
   double hertz_impact_speed = 5.0;
   /// A run stops with an error if an overlap exceeds this fraction of the smaller radius.
@@ -279,7 +284,8 @@ class Simulation {
         const double tc = law.collision_time(m_eff, r_eff, opt_.hertz_impact_speed);
         fail("unstable time step: dt = ", dt_, " s is ", dt_ / tc, " t_coll (t_coll = ", tc,
              " s for ", what, "), above the stability limit ", limit, " s = ", limit / tc,
-             " t_coll of ", Stepper::name, ". Use dt <= t_coll/50 = ", tc / 50,
+             " t_coll of ", Stepper::name, " (options.max_dt_fraction_of_limit = ",
+             opt_.max_dt_fraction_of_limit, " of the one-contact limit 2/omega). Use dt <= t_coll/50 = ", tc / 50,
              " s (the paper's choice).");
       }
     };

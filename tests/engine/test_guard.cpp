@@ -34,8 +34,18 @@ TEST_CASE("guard: a time step above the one-contact stability limit is refused, 
   CHECK(msg.find("unstable time step") != std::string::npos);
   CHECK(msg.find("0.7 t_coll") != std::string::npos);
   CHECK(msg.find("t_coll/50") != std::string::npos);
-  // Just inside the limit it is accepted.
-  Simulation<2> ok(HookeHistory(k_p), 0.6 * k_tc);
+  // The default refuses above 0.65 of that limit (0.41 t_c: packings go unstable below
+  // the one-contact limit, docs/speed-accuracy.md study 2), and says which fraction.
+  Simulation<2> band(HookeHistory(k_p), 0.5 * k_tc);
+  band.add_particle(Vec2(0, 0), 0.005);
+  CHECK(error_of([&] { band.run(1); }).find("max_dt_fraction_of_limit = 0.65") != std::string::npos);
+  Simulation<2> inside(HookeHistory(k_p), 0.4 * k_tc);
+  inside.add_particle(Vec2(0, 0), 0.005);
+  CHECK_NOTHROW(inside.run(1));
+  // With the fraction at 1, just inside the one-contact limit is accepted.
+  SimulationOptions<2> loose;
+  loose.max_dt_fraction_of_limit = 1.0;
+  Simulation<2> ok(HookeHistory(k_p), 0.6 * k_tc, loose);
   ok.add_particle(Vec2(0, 0), 0.005);
   CHECK_NOTHROW(ok.run(1));
 }
@@ -45,6 +55,7 @@ TEST_CASE("guard: a column that is unstable at dt = 0.6 t_c (inside the one-cont
   // stable only for dt < ~0.45 t_c: the run must stop with a blow-up message, not NaNs.
   SimulationOptions<2> o;
   o.check_insertion_overlap = true;
+  o.max_dt_fraction_of_limit = 1.0;  // the default refuses 0.6 t_c at once; test the run-time checks
   Simulation<2> sim(HookeHistory(k_p), 0.6 * k_tc, o);
   sim.add_particle(Vec2(0, 0), 0.005, Role::base);
   for (int k = 1; k <= 20; ++k) sim.add_particle(Vec2(0, k * 0.01), 0.005);

@@ -1,9 +1,9 @@
 // The properties the stability chart of docs/speed-accuracy.md relies on (study 2,
 // benchmarks/study_stability.cpp): inside the boundaries it shows, the guard is silent
 // and the physics holds; beyond the one-contact limit the guard refuses the time step for
-// either integrator; and max_dt_fraction_of_limit = 0.65 moves the refusal below the
-// many-contact boundaries (column 0.43, pour 0.46 t_c in the chart), which the run-time
-// checks do not always catch.
+// either integrator; and max_dt_fraction_of_limit = 0.65 (the default since the chart)
+// moves the refusal below the many-contact boundaries (column 0.43, pour 0.46 t_c in the
+// chart), which the run-time checks do not always catch.
 #include <doctest/doctest.h>
 
 #include <string>
@@ -23,9 +23,16 @@ const double k_tc = hooke_collision_time(k_p.kn, k_p.gamma_n, 0.5 * k_m);
 
 using grainline::test::error_of;
 
+// The chart probes beyond the default refusal, so these helpers set the fraction to 1.
+SimulationOptions<2> one_contact_limit() {
+  SimulationOptions<2> o;
+  o.max_dt_fraction_of_limit = 1.0;
+  return o;
+}
+
 template <class Stepper>
 double collision_restitution(double dt) {
-  SimulationOptions<2> o;
+  SimulationOptions<2> o = one_contact_limit();
   o.gravity.setZero();
   Simulation<2, HookeHistory, Stepper> sim(HookeHistory(k_p), dt, o);
   const double v = 1.5, gap = 2 * v * 3.5 * dt;
@@ -37,7 +44,7 @@ double collision_restitution(double dt) {
 
 // Mechanical energy gained (J) by a column of 10 grains on a fixed one, at rest at the start.
 template <class Stepper>
-double column_energy_gain(double dt, const SimulationOptions<2>& o = {}) {
+double column_energy_gain(double dt, const SimulationOptions<2>& o = one_contact_limit()) {
   Simulation<2, HookeHistory, Stepper> sim(HookeHistory(k_p), dt, o);
   sim.add_particle(Vec2(0, 0), 0.5 * k_d, Role::base);
   for (int k = 1; k <= 10; ++k) sim.add_particle(Vec2(0, k * k_d), 0.5 * k_d);
@@ -71,12 +78,12 @@ TEST_CASE_TEMPLATE("stability map: beyond the one-contact limit (0.634 t_c) both
 }
 
 TEST_CASE("stability map: between the column boundary and the one-contact limit a column gains energy; "
-          "max_dt_fraction_of_limit = 0.65 refuses that dt and accepts one inside") {
+          "the default max_dt_fraction_of_limit = 0.65 refuses that dt and accepts one inside") {
   // The chart's silent band: at 0.5 t_c the guard's construction check passes, and the
   // column gains energy (the chain's fastest mode is ~sqrt(2) faster than one contact).
   CHECK(column_energy_gain<integrate::VelocityVerlet>(0.5 * k_tc) > 1e-3 * k_m * 9.81 * k_d);
-  SimulationOptions<2> strict;
-  strict.max_dt_fraction_of_limit = 0.65;  // limit 0.65 x 0.634 = 0.41 t_c
+  SimulationOptions<2> strict;  // the default: limit 0.65 x 0.634 = 0.41 t_c
+  CHECK(strict.max_dt_fraction_of_limit == 0.65);
   const auto msg = error_of([&] { column_energy_gain<integrate::VelocityVerlet>(0.45 * k_tc, strict); });
   CHECK(msg.find("unstable time step") != std::string::npos);
   double gain = 1;
