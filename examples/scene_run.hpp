@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -83,16 +84,20 @@ struct CommonFlags {
 
 /// Mobile particle-steps actually integrated (the particle count grows while pouring, so
 /// steps x final N would overstate the work): an observer adds the mobile count every
-/// `every` steps.
+/// `every` steps. Also the process CPU time since attach: on a machine shared with other
+/// jobs it varies less than the wall time (a descheduled process uses none).
 struct Throughput {
   std::shared_ptr<double> particle_steps = std::make_shared<double>(0);
+  std::clock_t cpu0 = std::clock();
   template <class Sim>
   void attach(Sim& sim, std::uint64_t every = 100) {
+    cpu0 = std::clock();
     auto ps = particle_steps;
     sim.add_observer(every, [ps, every](const Sim& s) {
       *ps += static_cast<double>(s.mobile_count()) * static_cast<double>(every);
     });
   }
+  double cpu_seconds() const { return static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC; }
 };
 
 /// Ordered key = value lines: printed, and written as metrics.csv (quantity,value).
@@ -108,7 +113,11 @@ class Metrics {
     std::ofstream os(path);
     require(static_cast<bool>(os), "cannot write '", path, "'");
     os << "quantity,value\n";
-    for (const auto& [k, v] : rows_) os << k << ',' << v << '\n';
+    for (const auto& [k, v] : rows_) {
+      // A text value with a comma ("2D pile, rained") is quoted, as CSV readers expect.
+      if (v.find(',') == std::string::npos) os << k << ',' << v << '\n';
+      else os << k << ",\"" << v << "\"\n";
+    }
   }
   void print() const {
     for (const auto& [k, v] : rows_) std::printf("%s = %s\n", k.c_str(), v.c_str());
@@ -119,8 +128,9 @@ class Metrics {
 };
 
 /// Run-time figures common to every scene: stop reason, times, throughput, mass balance.
-inline void add_run(Metrics& m, const deposition::PourResult& r, double wall, double particle_steps,
+inline void add_run(Metrics& m, const deposition::PourResult& r, double wall, const Throughput& tp,
                     std::uint64_t steps) {
+  const double cpu = tp.cpu_seconds();
   m.add("stop_reason", deposition::to_string(r.reason));
   m.add("poured", static_cast<double>(r.poured));
   m.add("resting", static_cast<double>(r.resting));
@@ -130,7 +140,9 @@ inline void add_run(Metrics& m, const deposition::PourResult& r, double wall, do
   m.add("pour_end_s", r.pour_end_time);
   m.add("steps", static_cast<double>(steps));
   m.add("wall_s", wall);
-  m.add("particle_steps_per_s", wall > 0 ? particle_steps / wall : 0.0);
+  m.add("cpu_s", cpu);
+  m.add("particle_steps_per_s", wall > 0 ? *tp.particle_steps / wall : 0.0);
+  m.add("particle_steps_per_cpu_s", cpu > 0 ? *tp.particle_steps / cpu : 0.0);
 }
 
 /// Pile metrics (Supp. Table 1) in units of d_p.
@@ -263,7 +275,8 @@ void run_pile(deposition::PileConfig c, const CommonFlags& flags) {
   const auto net = dep.sim.network();
   Metrics m;
   add_settings(m, dep.description, flags);
-  add_run(m, r, r.wall_seconds, *tp.particle_steps, r.steps);
+  add_run(m, r, r.wall_seconds, tp, r.steps);
+  if (flags.sleep) m.add("asleep_at_end", static_cast<double>(dep.sim.asleep_count()));
   add_pile_shape(m, net, dep.base_top, dep.d);
   finish(flags.out, net, m, r);
 }
@@ -316,7 +329,8 @@ int silo_program(int argc, char** argv, const SiloDefaults& def) {
     add_settings(m, dep.description, flags);
     m.add("width_over_dp", width);
     if constexpr (D == 3) m.add("depth_over_dp", depth);
-    add_run(m, r, r.wall_seconds, *tp.particle_steps, r.steps);
+    add_run(m, r, r.wall_seconds, tp, r.steps);
+    if (flags.sleep) m.add("asleep_at_end", static_cast<double>(dep.sim.asleep_count()));
     add_silo(m, net, dep.base_top, dep.d, width * dep.d, D == 3 ? depth * dep.d : 0.0, c.sizes);
     finish(flags.out, net, m, r);
   });
