@@ -1,7 +1,7 @@
 #!/bin/bash
 # Runs every speed-against-accuracy study (docs/speed-accuracy.md) and draws the charts.
 #   benchmarks/run_studies.sh [--quick|--full]
-# --quick (default): small sizes, about 8 minutes on a 2-core machine; --full: the sizes
+# --quick (default): small sizes, about 7 minutes on a 2-core machine; --full: the sizes
 # the doc's conclusions should be checked at (hours). Builds the study programs if needed
 # in $BUILD_DIR (default: build), with $JOBS parallel jobs (default 1). Writes CSV, the
 # programs' printed tables (*.txt) and PNG charts into $OUT (default docs/speed-accuracy).

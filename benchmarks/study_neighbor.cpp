@@ -9,6 +9,7 @@
 //   sort    - sort every 0 (never), 1, 10, 50 rebuilds (the first sort comes after that many);
 //   threads - one run with 1 and 2 threads, and two independent runs one after the other
 //             or side by side (deposition::run_ensemble), total particle-steps per second.
+// Each configuration is measured 3 times, interleaved, and the fastest kept.
 //   study_neighbor [--quick|--full] [--out DIR]
 // Writes DIR/neighbor.csv.
 #include <algorithm>
@@ -101,7 +102,7 @@ Timing time_config(const Config& c, int warmup, int steps) {
 
 int main(int argc, char** argv) {
   const auto a = bench::parse_study_args(argc, argv);
-  const int warmup = a.full ? 1000 : 300, steps = a.full ? 3000 : 1000;
+  const int warmup = a.full ? 1000 : 300, steps = a.full ? 3000 : 1000, repeats = 3;
   const std::vector<int> sizes = a.full ? std::vector<int>{1000, 3000, 10000, 30000, 50000}
                                         : std::vector<int>{1000, 3000, 10000};
   const int mid = a.full ? 30000 : 10000;
@@ -109,7 +110,7 @@ int main(int argc, char** argv) {
     auto csv = bench::open_csv(a, "neighbor.csv",
                                "study_neighbor: dense lattice settling in a box of plane walls, paper default set, "
                                "dt = t_c/50, " + std::to_string(warmup) + " warm-up + " + std::to_string(steps) +
-                                   " timed steps");
+                                   " timed steps, fastest of " + std::to_string(repeats) + " interleaved repeats");
     csv << "part,dim,particles,method,skin_dp,sort_every,threads,runs,steps,wall_s,ns_per_particle_step,"
            "particle_steps_per_s,rebuilds,pairs_per_particle,contacts_per_particle\n";
     auto row = [&](const char* part, const Config& c, int runs, const Timing& t, double wall) {
@@ -124,50 +125,54 @@ int main(int argc, char** argv) {
                   1e9 * wall / ps, static_cast<unsigned long long>(t.rebuilds), t.pairs_per_particle);
       std::fflush(stdout);
     };
+    // Every configuration, measured `repeats` times interleaved (the machine's load drifts);
+    // the row keeps the fastest repeat.
+    struct Job {
+      const char* part;
+      Config c;
+      int pool = 0;  // > 0: two independent runs on a pool of this many threads
+    };
+    std::vector<Job> jobs;
     for (int dim : {2, 3})
       for (int n : sizes)
-        for (auto m : {NeighborMethod::cell_list, NeighborMethod::kd_tree}) {
-          const Config c{dim, n, m};
-          const auto t = time_config(c, warmup, steps);
-          row("scaling", c, 1, t, t.wall_s);
-        }
+        for (auto m : {NeighborMethod::cell_list, NeighborMethod::kd_tree}) jobs.push_back({"scaling", {dim, n, m}});
     for (int dim : {2, 3})
       for (double skin : {0.025, 0.05, 0.1, 0.2, 0.4})
-        for (auto m : {NeighborMethod::cell_list, NeighborMethod::kd_tree}) {
-          const Config c{dim, mid, m, skin};
-          const auto t = time_config(c, warmup, steps);
-          row("skin", c, 1, t, t.wall_s);
-        }
+        for (auto m : {NeighborMethod::cell_list, NeighborMethod::kd_tree}) jobs.push_back({"skin", {dim, mid, m, skin}});
     for (int dim : {2, 3})
-      for (std::uint32_t sort : {0u, 1u, 10u, 50u}) {
-        const Config c{dim, mid, NeighborMethod::cell_list, 0.1, sort};
-        const auto t = time_config(c, warmup, steps);
-        row("sort", c, 1, t, t.wall_s);
-      }
+      for (std::uint32_t sort : {0u, 1u, 10u, 50u})
+        jobs.push_back({"sort", {dim, mid, NeighborMethod::cell_list, 0.1, sort}});
     for (int dim : {2, 3}) {
-      for (int threads : {1, 2}) {
-        const Config c{dim, mid, NeighborMethod::cell_list, 0.1, 50, threads};
-        const auto t = time_config(c, warmup, steps);
-        row("threads", c, 1, t, t.wall_s);
-      }
-      // Two independent runs (different seeds), one after the other, then side by side.
-      const Config c{dim, mid, NeighborMethod::cell_list};
-      for (unsigned pool : {1u, 2u}) {
-        deposition::EnsembleOptions eo;
-        eo.threads = pool;
-        std::vector<Timing> ts;
-        const double wall = bench::time_it([&] {
-          ts = deposition::run_ensemble(2, [&](std::size_t, std::uint64_t seed) {
+      for (int threads : {1, 2}) jobs.push_back({"threads", {dim, mid, NeighborMethod::cell_list, 0.1, 50, threads}});
+      jobs.push_back({"ensemble-serial", {dim, mid, NeighborMethod::cell_list}, 1});
+      jobs.push_back({"ensemble-parallel", {dim, mid, NeighborMethod::cell_list}, 2});
+    }
+    std::vector<Timing> best(jobs.size());
+    std::vector<double> best_wall(jobs.size(), HUGE_VAL);
+    for (int rep = 0; rep < repeats; ++rep)
+      for (std::size_t k = 0; k < jobs.size(); ++k) {
+        const auto& j = jobs[k];
+        Timing t;
+        double wall = 0;
+        if (j.pool == 0) {
+          t = time_config(j.c, warmup, steps);
+          wall = t.wall_s;
+        } else {
+          // Two independent runs (different seeds), one after the other or side by side. The
+          // timed windows are counted as their sum (one after the other) or the longer one
+          // (side by side, where they overlap).
+          deposition::EnsembleOptions eo;
+          eo.threads = static_cast<unsigned>(j.pool);
+          const Config c = j.c;
+          const auto ts = deposition::run_ensemble(2, [&](std::size_t, std::uint64_t seed) {
             return c.dim == 2 ? time_run<2>(c, warmup, steps, seed) : time_run<3>(c, warmup, steps, seed);
           }, eo);
-        });
-        // Wall of the timed steps only is not separable when runs overlap: count each run's
-        // steps over the longer of the timed windows (side by side) or their sum (one after the other).
-        const double timed = pool == 1 ? ts[0].wall_s + ts[1].wall_s : std::max(ts[0].wall_s, ts[1].wall_s);
-        (void)wall;
-        row(pool == 1 ? "ensemble-serial" : "ensemble-parallel", c, 2, ts[0], timed);
+          t = ts[0];
+          wall = j.pool == 1 ? ts[0].wall_s + ts[1].wall_s : std::max(ts[0].wall_s, ts[1].wall_s);
+        }
+        if (wall < best_wall[k]) best_wall[k] = wall, best[k] = t;
       }
-    }
+    for (std::size_t k = 0; k < jobs.size(); ++k) row(jobs[k].part, jobs[k].c, jobs[k].pool ? 2 : 1, best[k], best_wall[k]);
   } catch (const grainline::Error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;
