@@ -3,7 +3,7 @@
 into PNG files and prints their paths.
 
 usage: plot_paper.py FIG OUT_DIR
-  FIG      fig2 | fig3 | fig4 | supp11 | evolution | all
+  FIG      fig2 | fig3 | fig4 | supp11 | evolution | all | table (markdown tables of the summaries)
   OUT_DIR  the driver's --out (one folder per case: pile2d_narrow, silo2d_rough, ...)
 
 Writes OUT_DIR/fig2.png (contact lines of the piles over their layering), fig2f.png
@@ -325,14 +325,74 @@ def evolution(out, printed):
         print("ffmpeg not found (apt-get install ffmpeg): PNG frames only", file=sys.stderr)
 
 
+PAPER_PILES = {  # Supp. Table 1: H_P, R_P (d_p), phi_r (deg)
+    "pile2d_narrow": (42, 144.5, 16.20), "pile2d_rained": (42, 125, 18.57), "pile3d_narrow": (34, 94, 19.89),
+    "pile3d_rained": (28, 90, 17.28)}
+
+
+def fmt(v, nd=3):
+    x = num(v)
+    return "—" if not math.isfinite(x) else f"{x:.{nd}f}"
+
+
+def mean_angle(d):
+    """Mean angle of R from the downward vertical in the core (positive = outwards)."""
+    rows = read_csv(os.path.join(d, "orientation.csv"))
+    a = [float(r["angle_deg"]) for r in rows]
+    w = [float(r["density"]) for r in rows]
+    return sum(x * y for x, y in zip(a, w)) / sum(w) if sum(w) > 0 else math.nan
+
+
+def table(out, printed):
+    """Markdown tables of every case's summary (for docs/results.md)."""
+    rows = present(out, PILES)
+    if rows:
+        print("| case | grains | ensemble | H_P (paper) | R_P (paper) | φ_r deg (paper) | dip DEM ± se | dip RW ± se |"
+              " window dip DEM ± se | window dip RW ± se | RW–DEM distance | stranded | mean angle of R in core (deg) |"
+              " CPU s / pile | wall s |")
+        print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+        for n, t in rows:
+            s = summary(os.path.join(out, n))
+            p = PAPER_PILES.get(n, (None, None, None))
+            ref = lambda v, q: f"{fmt(v, 1)} ({q})" if q is not None else fmt(v, 1)
+            print(f"| {t} | {s['particles_poured']} | {s['realizations']} | {ref(s['H_P_over_dp'], p[0])} | "
+                  f"{ref(s['R_P_over_dp'], p[1])} | {ref(s['angle_of_repose_deg'], p[2])} | "
+                  f"{fmt(s['dip_dem'])} ± {fmt(s['dip_dem_stderr'])} | {fmt(s['dip_rw'])} ± {fmt(s['dip_rw_stderr'])} | "
+                  f"{fmt(s.get('window_dip_dem', 'nan'))} ± {fmt(s.get('window_dip_dem_stderr', 'nan'))} | "
+                  f"{fmt(s.get('window_dip_rw', 'nan'))} ± {fmt(s.get('window_dip_rw_stderr', 'nan'))} | "
+                  f"{fmt(s['rw_dem_profile_distance'])} | {fmt(s['stranded_weight_fraction'])} | "
+                  f"{mean_angle(os.path.join(out, n)):.1f} | "
+                  f"{fmt(s['cpu_seconds_per_realization'], 0)} | {fmt(s['wall_seconds_ensemble'], 0)} |")
+    rows = present(out, SILOS)
+    if rows:
+        print()
+        print("| silo | W_s | grains | ensemble | fill (d_p) | λ DEM (d_p) | σ∞ DEM | λ RW (d_p) | σ∞ RW | λ/fill DEM, RW |"
+              " saturation DEM, RW | RW–DEM distance | CPU s / silo | wall s |")
+        print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+        for n, t in rows:
+            s = summary(os.path.join(out, n))
+            print(f"| {t} | {fmt(s['width_over_dp'], 0)} | {s['particles_poured']} | {s['realizations']} | "
+                  f"{fmt(s['fill_height_over_dp'], 1)} | {fmt(s['janssen_dem_lambda_over_dp'], 1)} ± "
+                  f"{fmt(s['janssen_dem_lambda_err_over_dp'], 1)} | {fmt(s['janssen_dem_sigma_inf'])} | "
+                  f"{fmt(s['janssen_rw_lambda_over_dp'], 1)} ± {fmt(s['janssen_rw_lambda_err_over_dp'], 1)} | "
+                  f"{fmt(s['janssen_rw_sigma_inf'])} | {fmt(s['janssen_dem_lambda_over_fill'], 2)}, "
+                  f"{fmt(s['janssen_rw_lambda_over_fill'], 2)} | {s['janssen_dem_saturation']}, "
+                  f"{s['janssen_rw_saturation']} | {fmt(s['rw_dem_profile_distance'])} | "
+                  f"{fmt(s['cpu_seconds_per_realization'], 0)} | {fmt(s['wall_seconds_ensemble'], 0)} |")
+    printed.append("(tables)")
+
+
 def main():
-    if len(sys.argv) != 3 or sys.argv[1] not in ("fig2", "fig3", "fig4", "supp11", "evolution", "all"):
+    if len(sys.argv) != 3 or sys.argv[1] not in ("fig2", "fig3", "fig4", "supp11", "evolution", "all", "table"):
         sys.exit(__doc__)
     fig, out = sys.argv[1], sys.argv[2]
     printed = []
     for name, f in (("fig2", fig2), ("fig3", fig3), ("fig4", fig4), ("supp11", supp11), ("evolution", evolution)):
         if fig in (name, "all"):
             f(out, printed)
+    if fig == "table":
+        table(out, printed)
+        return
     if not printed:
         sys.exit(f"plot_paper.py: no results for {fig} under {out} (run the driver first)")
     for p in printed:
