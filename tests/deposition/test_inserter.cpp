@@ -112,3 +112,43 @@ TEST_CASE("inserter: impossible targets are refused with the reason") {
   BatchInserter<2, BoxRegion<2>> ins(c);
   CHECK_THROWS_WITH_AS(ins.insert_batch(sim), doctest::Contains("could not place"), grainline::Error);
 }
+
+TEST_CASE("inserter: a jammed narrow source (b) batch is inserted short, counted, and the size sequence kept") {
+  // The paper's 10 x 10 d_p region at area fraction 0.4, diameters uniform in [0.8, 1.2] d_p,
+  // partly obstructed (the previous batch counts as gone once each grain's lowest point is
+  // below the region's bottom, so grains straddling the bottom edge remain): here a row of
+  // 8 grains of 1.2 d_p with centres 0.4 d_p above the bottom. Random addition jams near
+  // 0.38 for some seeds (docs/speed-accuracy.md, study 3, saw 1 pile in 6 fail). Each batch
+  // must then either reach 0.4 or stop short above 0.9 x 0.4, be counted, and overlap nothing
+  // (gap >= 0 exactly: the placement test is exact). With accept_short_batch = 1 a jam is an
+  // error naming the fraction reached.
+  const double d = k_paper_diameter;
+  std::uint64_t short_total = 0;
+  for (std::uint64_t seed = 1; seed <= 30; ++seed) {
+    Simulation<2> sim(contact::HookeHistory{}, 5e-6);
+    sim.rng().reseed(seed);
+    for (int k = 0; k < 8; ++k) sim.add_particle(Vec2((-4.375 + 1.25 * k) * d, 45.4 * d), 0.6 * d);
+    typename BatchInserter<2, BoxRegion<2>>::Config c;
+    c.region = BoxRegion<2>{Vec2(-5 * d, 45 * d), Vec2(5 * d, 55 * d)};
+    c.fraction = 0.4;
+    c.total = 100000;
+    BatchInserter<2, BoxRegion<2>> ins(c);
+    ins.insert_batch(sim);
+    CHECK(min_gap(sim) >= 0);
+    if (ins.short_batches() == 0) {
+      CHECK(ins.last_fraction() >= 0.4);
+    } else {
+      ++short_total;
+      CHECK(ins.last_fraction() >= 0.9 * 0.4);
+      CHECK(ins.lowest_short_fraction() == doctest::Approx(ins.last_fraction() / 0.4));
+      c.accept_short_batch = 1.0;  // the same seed, strict: an error that says how far it got
+      Simulation<2> strict_sim(contact::HookeHistory{}, 5e-6);
+      strict_sim.rng().reseed(seed);
+      for (int k = 0; k < 8; ++k) strict_sim.add_particle(Vec2((-4.375 + 1.25 * k) * d, 45.4 * d), 0.6 * d);
+      BatchInserter<2, BoxRegion<2>> strict(c);
+      CHECK_THROWS_WITH_AS(strict.insert_batch(strict_sim), doctest::Contains("of the target 0.4"), grainline::Error);
+    }
+  }
+  MESSAGE(short_total, " of 30 seeds jammed short");
+  CHECK(short_total > 0);  // the obstruction is chosen so that the case occurs
+}

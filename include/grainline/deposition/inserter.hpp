@@ -37,6 +37,12 @@ class BatchInserter {
     std::uint64_t total = 0;               // particles to pour in all
     Vec<D> velocity = Vec<D>::Zero();      // initial velocity of new particles
     std::uint64_t max_attempts = 10000;    // failed placements of one particle before giving up
+    /// A batch that jams (no room left for the next particle, after random tries and a
+    /// lattice scan) at or above this share of the target fraction is inserted short, as
+    /// LAMMPS fix pour does, and counted (short_batches()); the particle that did not fit
+    /// opens the next batch, so the size sequence is not biased. Below it, insertion fails.
+    /// 1 = every batch must reach the target.
+    double accept_short_batch = 0.9;
   };
 
   explicit BatchInserter(const Config& c) : c_(c) {
@@ -44,6 +50,8 @@ class BatchInserter {
     require(c.fraction > 0 && c.fraction < k_rsa_jamming<D>, "BatchInserter: target fraction ", c.fraction,
             " is out of reach: random sequential insertion jams at about ", k_rsa_jamming<D>,
             " (", D == 2 ? "area" : "volume", " fraction)");
+    require(c.accept_short_batch > 0 && c.accept_short_batch <= 1, "BatchInserter: accept_short_batch ",
+            c.accept_short_batch, " must be in (0, 1]");
     c.region.validate(0.5 * c.sizes.max_diameter());
   }
 
@@ -51,8 +59,13 @@ class BatchInserter {
   std::uint64_t inserted() const { return inserted_; }
   std::uint64_t batches() const { return batches_; }
   bool done() const { return inserted_ >= c_.total; }
-  /// Fraction reached by the last batch (below the target only for the final, partial one).
+  /// Fraction reached by the last batch (below the target for the final, partial one, and
+  /// for a short batch).
   double last_fraction() const { return last_fraction_; }
+  /// Batches that jammed below the target fraction (see Config::accept_short_batch), and
+  /// the lowest fraction one of them reached (1 if none).
+  std::uint64_t short_batches() const { return short_batches_; }
+  double lowest_short_fraction() const { return lowest_short_fraction_; }
 
   /// True once every particle of the last batch has left the region (its lowest point is
   /// below the region's bottom) or was removed from the simulation.
@@ -96,17 +109,31 @@ class BatchInserter {
     std::size_t count = 0;
     std::vector<std::pair<Vec<D>, double>> batch;
     while (placed < target && inserted_ + count < c_.total) {
-      const double r = 0.5 * c_.sizes.sample_diameter(rng);
+      const double r = pending_radius_ > 0 ? pending_radius_ : 0.5 * c_.sizes.sample_diameter(rng);
+      pending_radius_ = 0;
       bool ok = false;
       Vec<D> x;
       for (std::uint64_t a = 0; a < c_.max_attempts && !ok; ++a) {
         x = c_.region.sample(rng, r);
         ok = free_at(x, r);
       }
+      // Near its jamming limit (small regions, large draws) random tries rarely hit the few
+      // holes left; look at every spot of a fine lattice before saying there is none. This
+      // runs only where the random tries failed, so it changes no run that used to succeed.
+      if (!ok) ok = scan_for_free(rng, r, lo, hi, x);
+      if (!ok && count > 0 && placed >= c_.accept_short_batch * target) {
+        pending_radius_ = r;
+        ++short_batches_;
+        lowest_short_fraction_ = std::min(lowest_short_fraction_, placed / c_.region.measure() / c_.fraction);
+        break;
+      }
       if (!ok)
-        fail("deposition: could not place a particle in the region after ", c_.max_attempts,
-             " attempts; reached ", D == 2 ? "area" : "volume", " fraction ", placed / c_.region.measure(),
-             " of the target ", c_.fraction, " (region too small for these particles, or obstructed)");
+        fail("deposition: could not place a particle (diameter ", 2 * r, " m) in the region after ",
+             c_.max_attempts, " random attempts and a scan of every ", scan_spacing_ / r,
+             " r lattice point; reached ", D == 2 ? "area" : "volume", " fraction ",
+             placed / c_.region.measure(), " of the target ", c_.fraction,
+             " (region too small for these particles, or obstructed; batches that jam above ",
+             c_.accept_short_batch, " of the target are accepted short)");
       add_to_grid(x, r);
       batch.emplace_back(x, r);
       placed += particle_measure<D>(r);
@@ -126,15 +153,50 @@ class BatchInserter {
     w.put(batches_);
     w.put(batch_first_id_);
     w.put(last_fraction_);
+    w.put(pending_radius_);
+    w.put(short_batches_);
+    w.put(lowest_short_fraction_);
   }
   void load(io::BinaryReader& r) {
     inserted_ = r.get<std::uint64_t>();
     batches_ = r.get<std::uint64_t>();
     batch_first_id_ = r.get<std::uint64_t>();
     last_fraction_ = r.get<double>();
+    pending_radius_ = r.get<double>();
+    short_batches_ = r.get<std::uint64_t>();
+    lowest_short_fraction_ = r.get<double>();
   }
 
  private:
+  // Every lattice point (spacing r/4, or coarser so that at most ~4e6 are looked at) where a
+  // sphere of radius r fits in the region without overlap; one of them at random.
+  bool scan_for_free(Rng& rng, double r, const Vec<D>& lo, const Vec<D>& hi, Vec<D>& x) {
+    double h = 0.25 * r;
+    auto points = [&](double step) {
+      double n = 1;
+      for (int k = 0; k < D; ++k) n *= std::floor((hi[k] - lo[k]) / step) + 1;
+      return n;
+    };
+    while (points(h) > 4e6) h *= 1.5;
+    scan_spacing_ = h;
+    int m[D];
+    for (int k = 0; k < D; ++k) m[k] = static_cast<int>(std::floor((hi[k] - lo[k]) / h)) + 1;
+    std::vector<Vec<D>> free;
+    int idx[D] = {};
+    for (;;) {
+      Vec<D> p;
+      for (int k = 0; k < D; ++k) p[k] = lo[k] + idx[k] * h;
+      if (c_.region.fits(p, r) && free_at(p, r)) free.push_back(p);
+      int k = 0;
+      while (k < D && ++idx[k] == m[k]) idx[k++] = 0;
+      if (k == D) break;
+    }
+    if (free.empty()) return false;
+    const auto pick = std::min<std::size_t>(free.size() - 1, static_cast<std::size_t>(rng.uniform(0.0, 1.0) * static_cast<double>(free.size())));
+    x = free[pick];
+    return true;
+  }
+
   void setup_grid(const Vec<D>& lo, const Vec<D>& hi, double r_max) {
     cell_ = 2 * r_max;
     total_cells_ = 1;
@@ -184,6 +246,10 @@ class BatchInserter {
   std::uint64_t inserted_ = 0, batches_ = 0, batch_first_id_ = 0;
   double last_fraction_ = 0;
   double cell_ = 0;
+  double scan_spacing_ = 0;  // lattice spacing of the last fallback scan
+  double pending_radius_ = 0;  // drawn but did not fit: the next batch starts with it
+  std::uint64_t short_batches_ = 0;
+  double lowest_short_fraction_ = 1;
   double glo_[D] = {};
   int n_[D] = {};
   std::size_t total_cells_ = 0;

@@ -27,6 +27,12 @@ struct BoxRegion {
       if (p[k] < lo[k] || p[k] > hi[k]) return false;
     return true;
   }
+  /// Whether a sphere of radius r centred at p lies wholly inside (where sample() draws).
+  bool fits(const Vec<D>& p, double r) const {
+    for (int k = 0; k < D; ++k)
+      if (p[k] < lo[k] + r || p[k] > hi[k] - r) return false;
+    return true;
+  }
   Vec<D> bbox_lo() const { return lo; }
   Vec<D> bbox_hi() const { return hi; }
   double bottom() const { return lo[D - 1]; }
@@ -54,6 +60,10 @@ struct CylinderRegion {
   bool contains_center(const Vec3& p) const {
     const double dx = p.x() - cx, dy = p.y() - cy;
     return dx * dx + dy * dy <= radius * radius && p.z() >= z0 && p.z() <= z1;
+  }
+  bool fits(const Vec3& p, double r) const {
+    const double dx = p.x() - cx, dy = p.y() - cy, R = radius - r;
+    return dx * dx + dy * dy <= R * R && p.z() >= z0 + r && p.z() <= z1 - r;
   }
   Vec3 bbox_lo() const { return {cx - radius, cy - radius, z0}; }
   Vec3 bbox_hi() const { return {cx + radius, cy + radius, z1}; }
