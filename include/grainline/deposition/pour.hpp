@@ -6,8 +6,10 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "grainline/core/error.hpp"
+#include "grainline/io/binary.hpp"
 
 namespace grainline::deposition {
 
@@ -78,6 +80,29 @@ PourResult pour_and_settle(Sim& sim, Inserter& inserter, const PourOptions& opt 
   r.ke_per_particle = ke_per_particle();
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
+}
+
+/// Checkpoint of a pour in progress: the simulation and the inserter's progress in one
+/// file. Resume with load_pour_checkpoint and call pour_and_settle again; the result is
+/// the uninterrupted pour's, bit for bit.
+template <class Sim, class Inserter>
+void save_pour_checkpoint(const std::string& path, const Sim& sim, const Inserter& inserter) {
+  io::BinaryWriter w;
+  inserter.save(w);
+  sim.save_checkpoint(path, w.bytes());
+}
+
+/// Restores a pour saved by save_pour_checkpoint: returns the simulation and sets the
+/// inserter's progress (the inserter must be configured as the saved one was, e.g. made
+/// by the same scene function).
+template <class Sim, class Inserter>
+Sim load_pour_checkpoint(const std::string& path, Inserter& inserter, const typename Sim::Options& options) {
+  std::vector<unsigned char> extra;
+  Sim sim = Sim::load_checkpoint(path, &extra, options);
+  require(!extra.empty(), "checkpoint '", path, "' holds no pour progress (not written by save_pour_checkpoint)");
+  auto r = io::BinaryReader::from_bytes(std::move(extra), path + " (pour progress)");
+  inserter.load(r);
+  return sim;
 }
 
 }  // namespace grainline::deposition

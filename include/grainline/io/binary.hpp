@@ -110,6 +110,15 @@ class BinaryReader {
     return r;
   }
 
+  /// Reads a block that travelled inside another file (a checkpoint's extra block);
+  /// `what` names it in errors.
+  static BinaryReader from_bytes(std::vector<unsigned char> bytes, std::string what) {
+    BinaryReader r;
+    r.buf_ = std::move(bytes);
+    r.path_ = std::move(what);
+    return r;
+  }
+
   template <class T>
   requires std::is_arithmetic_v<T> || std::is_enum_v<T>
   T get() {

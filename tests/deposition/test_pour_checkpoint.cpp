@@ -1,0 +1,55 @@
+// A pour can be checkpointed in the middle (batches still coming) and resumed: the resumed
+// pour ends with the same particles, bit for bit, as the uninterrupted one.
+#include <doctest/doctest.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "grainline/deposition/pour.hpp"
+#include "grainline/deposition/scenes.hpp"
+
+using namespace grainline;
+using namespace grainline::deposition;
+
+TEST_CASE("pour checkpoint: resumed mid-pour, the pile is the uninterrupted one bit for bit") {
+  PileConfig c;
+  c.particles = 120;
+  c.source = PileSource::narrow_b;  // batches of ~50: the checkpoint falls between batches
+  c.seed = 5;
+  PourOptions first;
+  first.time_limit = 0.25;  // s: two or three batches in, more to come
+  PourOptions rest;
+  rest.time_limit = 0.6;
+
+  auto a = make_pile_2d(c);
+  pour_and_settle(a.sim, a.inserter, first);
+  REQUIRE(!a.inserter.done());
+  const auto path = (std::filesystem::temp_directory_path() / "grainline_pour_checkpoint.bin").string();
+  save_pour_checkpoint(path, a.sim, a.inserter);
+  pour_and_settle(a.sim, a.inserter, rest);
+
+  auto b = make_pile_2d(c);  // same configuration; its state is replaced by the file's
+  b.sim = load_pour_checkpoint<decltype(b.sim)>(path, b.inserter, b.sim.options());
+  CHECK(b.inserter.inserted() < c.particles);
+  pour_and_settle(b.sim, b.inserter, rest);
+  std::remove(path.c_str());
+
+  REQUIRE(a.sim.particles().size() == b.sim.particles().size());
+  CHECK(a.inserter.inserted() == b.inserter.inserted());
+  CHECK(a.sim.step() == b.sim.step());
+  bool same = true;
+  for (std::size_t i = 0; i < a.sim.particles().size(); ++i)
+    same = same && a.sim.particles().x[i] == b.sim.particles().x[i] && a.sim.particles().v[i] == b.sim.particles().v[i];
+  CHECK(same);
+}
+
+TEST_CASE("pour checkpoint: a plain simulation checkpoint is refused as pour progress, with the reason") {
+  PileConfig c;
+  c.particles = 50;
+  auto a = make_pile_2d(c);
+  const auto path = (std::filesystem::temp_directory_path() / "grainline_plain_checkpoint.bin").string();
+  a.sim.save_checkpoint(path);
+  CHECK_THROWS_WITH_AS(load_pour_checkpoint<decltype(a.sim)>(path, a.inserter, a.sim.options()),
+                       doctest::Contains("holds no pour progress"), grainline::Error);
+  std::remove(path.c_str());
+}
