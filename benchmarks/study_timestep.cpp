@@ -38,11 +38,13 @@ DropResult settling_drop(int n, int steps_per_collision, double duration) {
   const int per_row = 10;
   SimulationOptions<2> o;
   o.track_energy = true;
-  o.domain = Domain<2>::box(Vec2(-20 * d, -5 * d), Vec2(20 * d, (n / per_row + 10) * 1.2 * d + 10 * d));
+  // A base wide enough that no grain rolls off it: a removed grain takes its energy out of
+  // the books (the balance would then be wrong by that grain's energy, not by the ledger).
+  o.domain = Domain<2>::box(Vec2(-40 * d, -5 * d), Vec2(40 * d, (n / per_row + 10) * 1.2 * d + 10 * d));
   const double dt = deposition::paper_dt(params, d, o.density, steps_per_collision);
   try {
     Simulation<2, contact::HookeHistory, Stepper> sim(contact::HookeHistory(params), dt, o);
-    for (const auto& x : base_line_2d(31, d, 0.0)) sim.add_particle(x, 0.5 * d, Role::base);
+    for (const auto& x : base_line_2d(71, d, 0.0)) sim.add_particle(x, 0.5 * d, Role::base);
     Rng rng(7);
     for (int k = 0; k < n; ++k) {
       const double x = ((k % per_row) - 0.5 * (per_row - 1)) * 1.2 * d + 0.05 * d * (rng.uniform() - 0.5);
@@ -55,6 +57,11 @@ DropResult settling_drop(int n, int steps_per_collision, double duration) {
     const auto e = sim.energy();
     r.dissipated = e.dissipated_normal + e.dissipated_tangential;
     r.balance_error = std::abs(e.total_with_dissipation() - e0) / r.dissipated;
+    if (sim.removed().total > 0) {
+      r.ok = false;
+      std::printf("  drop: %llu grains left the box; balance not comparable\n",
+                  static_cast<unsigned long long>(sim.removed().total));
+    }
   } catch (const grainline::Error& e) {
     r.ok = false;
     std::printf("  drop failed: %s\n", e.what());
