@@ -10,7 +10,8 @@
 // construction check switched off (so the run shows where the method really fails), and
 // at the first failing dt what stopped it: the run-time guard (its message) or nothing
 // (a silent failure, caught only by this program's physical check). The construction
-// check's own limit is written beside it. t_c is the guard's: two d_p grains, Hertz at
+// check's own limits are written beside it: the one-contact limit 2/omega, and the default
+// refusal (SimulationOptions::max_dt_fraction_of_limit of it). t_c is the guard's: two d_p grains, Hertz at
 // the guard's impact speed (5 m/s).
 //   study_stability [--quick|--full] [--out DIR]
 // Writes DIR/stability.csv.
@@ -113,7 +114,7 @@ Outcome run_scene(Scene scene, const contact::ContactParams& params, double dt, 
 
 struct MapRow {
   std::string integrator, law, set, scene;
-  double kn = 0, tc = 0, guard_limit = 0, stable_max = 0, first_fail = 0;
+  double kn = 0, tc = 0, one_contact_limit = 0, guard_limit = 0, stable_max = 0, first_fail = 0;
   bool guard_refuses_first_fail = false;
   Outcome fail;
 };
@@ -130,7 +131,9 @@ MapRow map_one(Scene scene, const std::string& set, const contact::ContactParams
   const Law law(params);
   const double v_hertz = SimulationOptions<2>{}.hertz_impact_speed;
   r.tc = law.collision_time(0.5 * m, 0.25 * k_d, v_hertz);
-  r.guard_limit = contact::verlet_critical_dt(law.stiffness(0.5 * m, 0.25 * k_d, v_hertz), 0.5 * m) / r.tc;
+  r.one_contact_limit = contact::verlet_critical_dt(law.stiffness(0.5 * m, 0.25 * k_d, v_hertz), 0.5 * m) / r.tc;
+  // Where the construction check refuses dt with the default options.
+  r.guard_limit = r.one_contact_limit * SimulationOptions<2>{}.max_dt_fraction_of_limit;
   double lo = 0.01, hi = 4.0;  // dt / t_c
   if (!run_scene<Law, Stepper>(scene, params, lo * r.tc, false).stable) hi = lo, lo = 0;
   Outcome at_hi = run_scene<Law, Stepper>(scene, params, hi * r.tc, false);
@@ -188,11 +191,11 @@ int main(int argc, char** argv) {
     auto csv = bench::open_csv(a, "stability.csv",
                                "study_stability: largest stable dt/t_c by log-bisection, construction check off; "
                                "2D; collision at 3 m/s, 10-grain column 0.1 s, 60-grain drop 0.4 s");
-    csv << "integrator,law,set,kn,scene,tc_s,guard_limit_tc,stable_max_tc,first_fail_tc,failure,"
+    csv << "integrator,law,set,kn,scene,tc_s,one_contact_limit_tc,guard_limit_tc,stable_max_tc,first_fail_tc,failure,"
            "guard_refuses_first_fail,message\n";
     for (const auto& r : rows)
       csv << r.integrator << ',' << r.law << ',' << r.set << ',' << r.kn << ',' << r.scene << ',' << r.tc << ','
-          << r.guard_limit << ',' << r.stable_max << ',' << r.first_fail << ','
+          << r.one_contact_limit << ',' << r.guard_limit << ',' << r.stable_max << ',' << r.first_fail << ','
           << (std::isnan(r.first_fail) ? "none" : r.fail.loud ? "guard" : "silent") << ','
           << (r.guard_refuses_first_fail ? 1 : 0) << ',' << quoted(r.fail.why) << '\n';
   } catch (const grainline::Error& e) {

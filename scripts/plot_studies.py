@@ -106,6 +106,8 @@ def plot_stability(d):
                 a.text(x, num(r, "stable_max_tc"), f"{num(r, 'stable_max_tc'):.2f}", ha="center", va="bottom",
                        fontsize=6)
                 a.plot([ci - w, ci + w], [num(r, "guard_limit_tc")] * 2, "k-", lw=2)
+                if not math.isnan(num(r, "one_contact_limit_tc")):
+                    a.plot([ci - w, ci + w], [num(r, "one_contact_limit_tc")] * 2, "k:", lw=1.5)
         a.set_xticks(range(len(combos)))
         a.set_xticklabels([f"{l}\n{s}" for l, s in combos], fontsize=8)
         a.set_title(sc)
@@ -117,7 +119,8 @@ def plot_stability(d):
                            Patch(color="tab:red", label="beyond: silent (no error)"),
                            Patch(facecolor="white", edgecolor="k", label="velocity Verlet"),
                            Patch(facecolor="white", edgecolor="k", hatch="//", label="symplectic Euler"),
-                           Line2D([], [], color="k", lw=2, label="construction check refuses above")],
+                           Line2D([], [], color="k", lw=2, label="construction check refuses above (default)"),
+                           Line2D([], [], color="k", ls=":", lw=1.5, label="one-contact limit 2/omega")],
                   fontsize=7, loc="upper right")
     fig.suptitle("Study 2: stability map - " + comment(path)[:150], fontsize=8)
     save(fig, os.path.join(d, "stability.png"))
