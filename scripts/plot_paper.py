@@ -379,7 +379,6 @@ def table(out, printed):
                   f"{fmt(s['janssen_rw_lambda_over_fill'], 2)} | {s['janssen_dem_saturation']}, "
                   f"{s['janssen_rw_saturation']} | {fmt(s['rw_dem_profile_distance'])} | "
                   f"{fmt(s['cpu_seconds_per_realization'], 0)} | {fmt(s['wall_seconds_ensemble'], 0)} |")
-    printed.append("(tables)")
 
 
 def main():
