@@ -252,6 +252,20 @@ inline void header(const std::string& description, std::uint64_t n, const Common
                static_cast<unsigned long long>(f.seed), f.sleep ? ", sleeping on" : "");
 }
 
+/// Pours and settles a Deposit (scenes.hpp) with progress lines and the throughput counter;
+/// adds the settings and run rows to m; returns the result and the packing.
+template <class Dep>
+auto pour_scene(Dep& dep, const CommonFlags& flags, Metrics& m) {
+  header(dep.description, dep.inserter.config().total, flags);
+  Throughput tp;
+  prepare(dep.sim, flags, tp);
+  const auto r = deposition::pour_and_settle(dep.sim, dep.inserter, flags.pour());
+  add_settings(m, dep.description, flags);
+  add_run(m, r, r.wall_seconds, tp, r.steps);
+  if (flags.sleep) m.add("asleep_at_end", static_cast<double>(dep.sim.asleep_count()));
+  return std::pair{r, dep.sim.network()};
+}
+
 inline deposition::PileSource parse_source(const std::string& s) {
   if (s == "a") return deposition::PileSource::narrow_a;
   if (s == "b") return deposition::PileSource::narrow_b;
@@ -268,15 +282,8 @@ void run_pile(deposition::PileConfig c, const CommonFlags& flags) {
     if constexpr (D == 2) return deposition::make_pile_2d(c);
     else return deposition::make_pile_3d(c);
   }();
-  header(dep.description, c.particles, flags);
-  Throughput tp;
-  prepare(dep.sim, flags, tp);
-  const auto r = deposition::pour_and_settle(dep.sim, dep.inserter, flags.pour());
-  const auto net = dep.sim.network();
   Metrics m;
-  add_settings(m, dep.description, flags);
-  add_run(m, r, r.wall_seconds, tp, r.steps);
-  if (flags.sleep) m.add("asleep_at_end", static_cast<double>(dep.sim.asleep_count()));
+  const auto [r, net] = pour_scene(dep, flags, m);
   add_pile_shape(m, net, dep.base_top, dep.d);
   finish(flags.out, net, m, r);
 }
@@ -320,17 +327,10 @@ int silo_program(int argc, char** argv, const SiloDefaults& def) {
       if constexpr (D == 2) return deposition::make_silo_2d(c);
       else return deposition::make_silo_3d(c);
     }();
-    header(dep.description, dep.inserter.config().total, flags);
-    Throughput tp;
-    prepare(dep.sim, flags, tp);
-    const auto r = deposition::pour_and_settle(dep.sim, dep.inserter, flags.pour());
-    const auto net = dep.sim.network();
     Metrics m;
-    add_settings(m, dep.description, flags);
+    const auto [r, net] = pour_scene(dep, flags, m);
     m.add("width_over_dp", width);
     if constexpr (D == 3) m.add("depth_over_dp", depth);
-    add_run(m, r, r.wall_seconds, tp, r.steps);
-    if (flags.sleep) m.add("asleep_at_end", static_cast<double>(dep.sim.asleep_count()));
     add_silo(m, net, dep.base_top, dep.d, width * dep.d, D == 3 ? depth * dep.d : 0.0, c.sizes);
     finish(flags.out, net, m, r);
   });

@@ -1,7 +1,6 @@
 // Contacts CSV: one row per contact with the documented columns; values read back exactly.
 #include <doctest/doctest.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -9,22 +8,14 @@
 #include <vector>
 
 #include "grainline/io/csv.hpp"
+#include "../support/csv_rows.hpp"
 
 using namespace grainline;
 using namespace grainline::analysis;
 
 namespace {
-std::vector<std::vector<std::string>> parse_csv(std::istream& is) {
-  std::vector<std::vector<std::string>> rows;
-  for (std::string line; std::getline(is, line);) {
-    std::vector<std::string> cells;
-    std::istringstream ls(line);
-    for (std::string c; std::getline(ls, c, ',');) cells.push_back(c);
-    rows.push_back(cells);
-  }
-  return rows;
-}
-double num(const std::string& s) { return std::strtod(s.c_str(), nullptr); }
+using test_csv::num;
+using test_csv::parse_csv;
 
 // Grain 1 rests on grain 0 (pair contact, normal from 1 down to 0), grain 2 lies on the
 // floor plane (plane contact). Forces are made up but distinct so each can be checked.
@@ -63,7 +54,9 @@ TEST_CASE("contacts CSV: header, one row per contact, pair and plane rows read b
   const auto path = (std::filesystem::temp_directory_path() / "grainline_test_contacts.csv").string();
   io::write_contacts_csv(path, net);
   std::ifstream is(path);
-  const auto rows = parse_csv(is);
+  std::stringstream text;
+  text << is.rdbuf();
+  const auto rows = parse_csv(text.str());
   REQUIRE(rows.size() == 1 + net.contacts.size());
   const std::vector<std::string> header = {"contact", "a",   "b",      "plane", "kind", "p_x", "p_y",
                                            "n_x",     "n_y", "overlap", "fn",   "ft_x", "ft_y"};

@@ -13,23 +13,14 @@
 #include "grainline/analysis/streamline.hpp"
 #include "grainline/io/csv.hpp"
 #include "grainline/io/vtk.hpp"
+#include "../support/csv_rows.hpp"
 
 using namespace grainline;
 using namespace grainline::analysis;
 
 namespace {
-std::vector<std::vector<std::string>> parse_csv(const std::string& text) {
-  std::vector<std::vector<std::string>> rows;
-  std::istringstream is(text);
-  for (std::string line; std::getline(is, line);) {
-    std::vector<std::string> cells;
-    std::istringstream ls(line);
-    for (std::string c; std::getline(ls, c, ',');) cells.push_back(c);
-    rows.push_back(cells);
-  }
-  return rows;
-}
-double num(const std::string& s) { return std::strtod(s.c_str(), nullptr); }
+using test_csv::num;
+using test_csv::parse_csv;
 
 ContactNetwork<2> small_network() {
   // Two grains on a base sphere and a floor plane.
