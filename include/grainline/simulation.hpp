@@ -111,9 +111,12 @@ struct EnergyReport {
   double elastic = 0;          // springs of all contacts
   double dissipated_normal = 0;      // ledger: normal dashpots (0 if not tracked)
   double dissipated_tangential = 0;  // ledger: tangential dashpots and sliders
+  /// Mechanical energy carried out by removed particles (leavers and remove_particles_if):
+  /// always tracked, so the balance holds in open domains too.
+  double removed = 0;
   double mechanical() const { return kinetic_translational + kinetic_rotational + potential + elastic; }
   double kinetic() const { return kinetic_translational + kinetic_rotational; }
-  double total_with_dissipation() const { return mechanical() + dissipated_normal + dissipated_tangential; }
+  double total_with_dissipation() const { return mechanical() + dissipated_normal + dissipated_tangential + removed; }
 };
 
 /// Counts of particles that left the domain, by role (never silently lost).
@@ -213,7 +216,10 @@ class Simulation {
     }
     const std::size_t removed = p_.size() - keep.size();
     if (removed == 0) return 0;
+    // What leaves with them, springs of their contacts included: the difference.
+    const double before = energy().mechanical();
     apply_reorder(keep);
+    removed_energy_ += before - energy().mechanical();
     forces_current_ = false;
     need_rebuild_ = true;
     return removed;
@@ -344,6 +350,7 @@ class Simulation {
     e.elastic = elastic_energy();
     e.dissipated_normal = ledger_.normal_dashpot;
     e.dissipated_tangential = ledger_.tangential;
+    e.removed = removed_energy_;
     return e;
   }
 
@@ -463,6 +470,7 @@ class Simulation {
     w.put(energy_checked_);
     w.put(ledger_.normal_dashpot);
     w.put(ledger_.tangential);
+    w.put(removed_energy_);
     w.put(has_fresh_);
     w.put(first_fresh_id_);
     for (auto s : rng_.state()) w.put(s);
@@ -553,6 +561,7 @@ class Simulation {
     s.energy_checked_ = r.get<bool>();
     s.ledger_.normal_dashpot = r.get<double>();
     s.ledger_.tangential = r.get<double>();
+    s.removed_energy_ = r.get<double>();
     s.has_fresh_ = r.get<bool>();
     s.first_fresh_id_ = r.get<std::uint64_t>();
     Rng::State rs;
@@ -641,7 +650,7 @@ class Simulation {
  private:
   using ImageShiftsT = neighbor::ImageShifts<D>;
   static constexpr const char* k_magic = "GRAINLINE-CHECKPOINT";
-  static constexpr std::uint32_t k_format_version = 2;
+  static constexpr std::uint32_t k_format_version = 3;  // 3: energy carried out by removed particles
 
   struct ObserverEntry {
     std::uint64_t every;
@@ -678,6 +687,17 @@ class Simulation {
   }
 
   // ---- energy
+  // Energy a particle taken out during the drift carries: it is past the domain's bound,
+  // out of reach of the packing (no springs, only gravity), so its velocity at the end of
+  // the step is the drift velocity plus the stepper's remaining kick by gravity.
+  double leaver_energy(std::size_t i) const {
+    double after = 0;
+    if constexpr (requires { Stepper::kick_after_drift; }) after = Stepper::kick_after_drift;
+    const Vec<D> v = p_.v[i] + after * dt_ * opt_.gravity;
+    return 0.5 * p_.mass[i] * v.squaredNorm() - p_.mass[i] * opt_.gravity.dot(p_.x[i]) +
+           0.5 * DimTraits<D>::spin_norm2(p_.w[i]) / p_.inv_inertia[i];
+  }
+
   double particle_energy(std::size_t i) const {
     return 0.5 * p_.mass[i] * p_.v[i].squaredNorm() - p_.mass[i] * opt_.gravity.dot(p_.x[i]);
   }
@@ -873,6 +893,7 @@ class Simulation {
         ++removed_.total;
         removed_.mass += p_.mass[i];
         energy_ref_ -= particle_energy(i);
+        removed_energy_ += leaver_energy(i);
         continue;
       }
       if (any_removed) keep.push_back(static_cast<std::uint32_t>(i));
@@ -1534,6 +1555,7 @@ class Simulation {
   double energy_ref_ = 0;
   bool energy_checked_ = false;
   contact::DissipationLedger ledger_;
+  double removed_energy_ = 0;  // J, mechanical energy of removed particles
   Rng rng_{0x5EED};
   std::vector<ObserverEntry> observers_;
 };

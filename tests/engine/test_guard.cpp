@@ -5,6 +5,7 @@
 #include <limits>
 #include <string>
 
+#include "../support/errors.hpp"
 #include "../support/scenes.hpp"
 
 using namespace grainline;
@@ -15,14 +16,7 @@ const double k_m = sphere_mass(0.005, 2500);
 const ContactParams k_p = ContactParams::paper_default();
 const double k_tc = hooke_collision_time(k_p.kn, k_p.gamma_n, 0.5 * k_m);
 
-std::string error_of(auto&& f) {
-  try {
-    f();
-  } catch (const grainline::Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using grainline::test::error_of;
 }  // namespace
 
 TEST_CASE("guard: a time step above the one-contact stability limit is refused, with dt/t_coll in the message") {
@@ -106,10 +100,16 @@ TEST_CASE("domain: a particle that leaves through a removing bound is removed an
   sim.add_particle(Vec2(0, 0), 0.005);
   sim.add_particle(Vec2(0.05, 0.05), 0.004);
   const double m0 = sim.particles().mass[0] + sim.particles().mass[1];
+  const double e0 = sim.energy().total_with_dissipation();
   sim.run(static_cast<std::uint64_t>(0.3 / (k_tc / 50)));  // free fall of 0.44 m: both leave
   CHECK(sim.removed().total == 2);
   CHECK(sim.particles().size() == 0);
   CHECK(sim.removed().mass == doctest::Approx(m0).epsilon(1e-15));
+  // The energy they carried out is booked: the balance still closes. Verlet is exact in a
+  // uniform field, so only rounding remains (1e-9 of m g times the fall height).
+  const auto e = sim.energy();
+  CHECK(e.mechanical() == 0.0);
+  CHECK(std::abs(e.total_with_dissipation() - e0) < 1e-9 * m0 * 9.81 * 0.44);
 }
 
 TEST_CASE("domain: periodic axes wrap positions and contacts work across the seam") {

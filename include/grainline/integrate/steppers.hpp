@@ -28,6 +28,9 @@ concept Stepper = requires(S s, ParticleSet<D>& p, double dt) {
 struct VelocityVerlet {
   static constexpr const char* name = "velocity-verlet";
   static constexpr int order = 2;
+  /// Share of the step's kick dt F/m given after the drift (to complete the velocity of a
+  /// particle taken out mid-step, e.g. a leaver).
+  static constexpr double kick_after_drift = 0.5;
 
   template <int D, class Hook = NoHook>
   void initial_integrate(ParticleSet<D>& p, double dt, Hook&& after = {}) const {
@@ -56,6 +59,7 @@ struct VelocityVerlet {
 struct SymplecticEuler {
   static constexpr const char* name = "symplectic-euler";
   static constexpr int order = 1;
+  static constexpr double kick_after_drift = 1.0;
 
   template <int D, class Hook = NoHook>
   void initial_integrate(ParticleSet<D>& p, double dt, Hook&& after = {}) const {
