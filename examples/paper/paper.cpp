@@ -176,7 +176,6 @@ void run_evolution(const Knobs& k, std::uint64_t particles, double interval) {
           f.realizations = 1;
           frames.push_back(std::move(f));
         });
-        dep.sim.run(0);  // builds the contact list: network() needs it for the first snapshot
         rec.attach(dep.sim);
         const auto r = deposition::pour_and_settle(dep.sim, dep.inserter);
         return std::pair{std::move(frames), r};
