@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "grainline/analysis/contact_network.hpp"
+#include "grainline/analysis/displacement.hpp"
 #include "grainline/analysis/field.hpp"
 #include "grainline/analysis/pile_metrics.hpp"
 #include "grainline/analysis/profiles.hpp"
@@ -65,11 +66,7 @@ class PileEnsemble {
     bin_vectors(contact_, net, std::span<const Vec<D>>(R.r));
     bin_vectors(force_, net, std::span<const Vec<D>>(Rf.r));
     bin_vectors(rw_, net, std::span<const Vec<D>>(Rw.r));
-    std::uint64_t max_order = 1;
-    for (std::size_t i = 0; i < net.size(); ++i)
-      if (net.role[i] == Role::bulk) max_order = std::max(max_order, net.order[i]);
-    std::vector<double> layer(net.size());
-    for (std::size_t i = 0; i < net.size(); ++i) layer[i] = static_cast<double>(net.order[i]) / max_order;
+    const auto layer = layering_order(net);
     bin_scalars(layering_, net, std::span<const double>(layer));
     for (auto* f : {&contact_, &force_, &rw_}) f->end_realization();
     layering_.end_realization();
