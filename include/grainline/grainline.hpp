@@ -32,6 +32,7 @@
 #include "grainline/analysis/profiles.hpp"
 #include "grainline/analysis/drift_diffusion.hpp"
 #include "grainline/analysis/pile_metrics.hpp"
+#include "grainline/analysis/network_fields.hpp"
 #include "grainline/analysis/pile_ensemble.hpp"
 #include "grainline/analysis/silo_ensemble.hpp"
 #include "grainline/analysis/contact_detection.hpp"

@@ -154,6 +154,13 @@ TEST_CASE("pipeline: the ensemble accumulators give the single-pile numbers, and
   // Base profiles sampled at the first pile's base particles; the piles share the base.
   one.merge(two);
   CHECK(one.realizations() == 2);
+  // Each field counts one realization per pile (it once counted two: closed twice).
+  for (const auto* e : {&both, &one}) {
+    CHECK(e->contact_field().realizations() == 2);
+    CHECK(e->force_field().realizations() == 2);
+    CHECK(e->rw_field().realizations() == 2);
+    CHECK(e->layering_field().realizations() == 2);
+  }
   const auto m1 = both.base_stress_dem().mean(), m2 = one.base_stress_dem().mean();
   REQUIRE(m1.size() == m2.size());
   for (std::size_t k = 0; k < m1.size(); ++k)
@@ -207,6 +214,8 @@ TEST_CASE("pipeline: silo ensemble (tiny 2D silos): wall loads by wall kind, pro
   two.add(n2);
   one.merge(two);
   CHECK(one.realizations() == 2);
+  CHECK(one.contact_field().realizations() == 2);
+  CHECK(both.layering_field().realizations() == 2);
   CHECK(one.mean_fill_height() == doctest::Approx(both.mean_fill_height()).epsilon(1e-12));
   // Fill height of 120 grains in W_s = 6 at packing 0.82: ~20 d_p (scenes test: +-10 %; here 25 %).
   const double expect = deposition::silo_height_for_particles(2, 6, 0, 120, SizeDistribution::paper(), d);

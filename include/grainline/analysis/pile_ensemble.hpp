@@ -15,6 +15,7 @@
 #include "grainline/analysis/contact_network.hpp"
 #include "grainline/analysis/displacement.hpp"
 #include "grainline/analysis/field.hpp"
+#include "grainline/analysis/network_fields.hpp"
 #include "grainline/analysis/pile_metrics.hpp"
 #include "grainline/analysis/profiles.hpp"
 #include "grainline/analysis/r_vector.hpp"
@@ -50,26 +51,14 @@ class PileEnsemble {
 
   explicit PileEnsemble(const PileEnsembleConfig<D>& c)
       : c_(c),
-        contact_(grid(c), coords()),
-        force_(grid(c), coords()),
-        rw_(grid(c), coords()),
-        layering_(grid(c), coords()),
+        fields_(grid(c), coords()),
         orientation_(static_cast<std::size_t>(c.orientation_bins), 0.0) {}
 
   /// Adds one settled pile (the network must hold its contacts and forces).
   void add(const ContactNetwork<D>& net) {
     // Fields: R vectors three ways, layering order.
-    const auto R = contact_vectors(net);
-    const auto Rf = force_vectors(net);
     const auto rw = random_walk_exact(net);
-    const auto Rw = weighted_contact_vectors(net, std::span<const double>(rw.contact_load));
-    bin_vectors(contact_, net, std::span<const Vec<D>>(R.r));
-    bin_vectors(force_, net, std::span<const Vec<D>>(Rf.r));
-    bin_vectors(rw_, net, std::span<const Vec<D>>(Rw.r));
-    const auto layer = layering_order(net);
-    bin_scalars(layering_, net, std::span<const double>(layer));
-    for (auto* f : {&contact_, &force_, &rw_}) f->end_realization();
-    layering_.end_realization();
+    const auto R = fields_.add(net, rw);
 
     // Base stress, DEM and RW, with the pile axis at the origin.
     BaseStressOptions<D> bo;
@@ -112,10 +101,7 @@ class PileEnsemble {
 
   /// Another ensemble of the same configuration (another thread's share).
   void merge(const PileEnsemble& o) {
-    contact_.merge(o.contact_);
-    force_.merge(o.force_);
-    rw_.merge(o.rw_);
-    layering_.merge(o.layering_);
+    fields_.merge(o.fields_);
     if (o.dem_) {
       if (!dem_) {
         dem_ = o.dem_;
@@ -139,10 +125,10 @@ class PileEnsemble {
   }
 
   std::size_t realizations() const { return realizations_; }
-  const VField& contact_field() const { return contact_; }
-  const VField& force_field() const { return force_; }
-  const VField& rw_field() const { return rw_; }
-  const SField& layering_field() const { return layering_; }
+  const VField& contact_field() const { return fields_.contact; }
+  const VField& force_field() const { return fields_.force; }
+  const VField& rw_field() const { return fields_.rw; }
+  const SField& layering_field() const { return fields_.layering; }
   const EnsembleProfile& base_stress_dem() const { return *dem_; }
   const EnsembleProfile& base_stress_rw() const { return *rwp_; }
   const std::vector<PileShape>& shapes() const { return shapes_; }
@@ -197,8 +183,7 @@ class PileEnsemble {
   }
 
   PileEnsembleConfig<D> c_;
-  VField contact_, force_, rw_;
-  SField layering_;
+  NetworkFields<Coords> fields_;
   std::optional<EnsembleProfile> dem_, rwp_;
   std::vector<double> height_distance_, height_sum_;
   std::vector<PileShape> shapes_;

@@ -17,6 +17,7 @@
 #include "grainline/analysis/contact_network.hpp"
 #include "grainline/analysis/displacement.hpp"
 #include "grainline/analysis/field.hpp"
+#include "grainline/analysis/network_fields.hpp"
 #include "grainline/analysis/pile_metrics.hpp"
 #include "grainline/analysis/profiles.hpp"
 #include "grainline/analysis/r_vector.hpp"
@@ -55,10 +56,7 @@ class SiloEnsemble {
 
   explicit SiloEnsemble(const SiloEnsembleConfig& c)
       : c_(c),
-        contact_(grid(c), Coords{}),
-        force_(grid(c), Coords{}),
-        rw_(grid(c), Coords{}),
-        layering_(grid(c), Coords{}),
+        fields_(grid(c), Coords{}),
         fn_(depth_coords(c), false),
         fn_rw_(depth_coords(c), false),
         wall_dem_(depth_coords(c), false),
@@ -69,15 +67,8 @@ class SiloEnsemble {
 
   /// Adds one settled silo (the network must hold its contacts and forces).
   void add(const ContactNetwork<D>& net) {
-    const auto R = contact_vectors(net);
-    const auto Rf = force_vectors(net);
     const auto rw = random_walk_exact(net);
-    const auto Rw = weighted_contact_vectors(net, std::span<const double>(rw.contact_load));
-    bin_vectors(contact_, net, std::span<const Vec<D>>(R.r));
-    bin_vectors(force_, net, std::span<const Vec<D>>(Rf.r));
-    bin_vectors(rw_, net, std::span<const Vec<D>>(Rw.r));
-    const auto layer = layering_order(net);
-    bin_scalars(layering_, net, std::span<const double>(layer));
+    fields_.add(net, rw);
 
     SiloProfileOptions po;
     po.d_p = c_.d_p;
@@ -96,10 +87,7 @@ class SiloEnsemble {
   }
 
   void merge(const SiloEnsemble& o) {
-    contact_.merge(o.contact_);
-    force_.merge(o.force_);
-    rw_.merge(o.rw_);
-    layering_.merge(o.layering_);
+    fields_.merge(o.fields_);
     fn_.merge(o.fn_);
     fn_rw_.merge(o.fn_rw_);
     wall_dem_.merge(o.wall_dem_);
@@ -111,10 +99,10 @@ class SiloEnsemble {
   }
 
   std::size_t realizations() const { return realizations_; }
-  const VField& contact_field() const { return contact_; }
-  const VField& force_field() const { return force_; }
-  const VField& rw_field() const { return rw_; }
-  const SField& layering_field() const { return layering_; }
+  const VField& contact_field() const { return fields_.contact; }
+  const VField& force_field() const { return fields_.force; }
+  const VField& rw_field() const { return fields_.rw; }
+  const SField& layering_field() const { return fields_.layering; }
   /// Mean normal force per contact over T_W against depth (DEM F_n, RW F^RW).
   const EnsembleProfile& mean_force_dem() const { return fn_; }
   const EnsembleProfile& mean_force_rw() const { return fn_rw_; }
@@ -177,8 +165,7 @@ class SiloEnsemble {
   }
 
   SiloEnsembleConfig c_;
-  VField contact_, force_, rw_;
-  SField layering_;
+  NetworkFields<Coords> fields_;
   EnsembleProfile fn_, fn_rw_, wall_dem_, wall_rw_;
   double fill_sum_ = 0, fill_sq_ = 0, stranded_ = 0;
   std::size_t realizations_ = 0;

@@ -1,0 +1,48 @@
+#pragma once
+// The four fields an ensemble of packings accumulates (paper Figs 2-3 and Supp. Figs
+// 11-12): contact lines (R), force lines (F_n-weighted R), random-walk lines (R weighted by
+// F_c^RW) and the layering order, all binned the same way, one realization per packing.
+// PileEnsemble and SiloEnsemble differ only in their coordinates and profiles.
+#include <span>
+
+#include "grainline/analysis/contact_network.hpp"
+#include "grainline/analysis/displacement.hpp"
+#include "grainline/analysis/field.hpp"
+#include "grainline/analysis/r_vector.hpp"
+#include "grainline/analysis/random_walk.hpp"
+
+namespace grainline::analysis {
+
+template <class Coords>
+struct NetworkFields {
+  VectorField<Coords> contact, force, rw;
+  ScalarField<Coords> layering;
+
+  NetworkFields(const Grid<Coords::dim>& grid, const Coords& coords)
+      : contact(grid, coords), force(grid, coords), rw(grid, coords), layering(grid, coords) {}
+
+  /// Bins one packing (each field closes its realization). `walk` is its random walk (its
+  /// contact loads weight the RW lines). Returns the contact vectors R, which callers reuse.
+  template <int D>
+  ParticleVectors<D> add(const ContactNetwork<D>& net, const RandomWalkResult& walk) {
+    static_assert(Coords::space_dim == D, "NetworkFields: coordinates of another dimension");
+    auto R = contact_vectors(net);
+    const auto Rf = force_vectors(net);
+    const auto Rw = weighted_contact_vectors(net, std::span<const double>(walk.contact_load));
+    bin_vectors(contact, net, std::span<const Vec<D>>(R.r));
+    bin_vectors(force, net, std::span<const Vec<D>>(Rf.r));
+    bin_vectors(rw, net, std::span<const Vec<D>>(Rw.r));
+    const auto layer = layering_order(net);
+    bin_scalars(layering, net, std::span<const double>(layer));
+    return R;
+  }
+
+  void merge(const NetworkFields& o) {
+    contact.merge(o.contact);
+    force.merge(o.force);
+    rw.merge(o.rw);
+    layering.merge(o.layering);
+  }
+};
+
+}  // namespace grainline::analysis
