@@ -108,6 +108,18 @@ struct PourTotals {
   }
 };
 
+/// Merges the per-realization (ensemble, totals) pairs of run_ensemble, in realization
+/// order, into one ensemble configured by `config`.
+template <class Ensemble, class Config, class Results>
+std::pair<Ensemble, PourTotals> merge_realizations(const Config& config, Results& results) {
+  std::pair<Ensemble, PourTotals> all{Ensemble(config), PourTotals{}};
+  for (auto& [one, t] : results) {
+    all.first.merge(one);
+    all.second.merge(t);
+  }
+  return all;
+}
+
 inline deposition::EnsembleOptions ensemble_options(const Knobs& k, const char* what) {
   deposition::EnsembleOptions eo;
   eo.seed = k.seed;
@@ -316,12 +328,7 @@ void run_pile_case(const PileCase& pc, const Knobs& k) {
       },
       ensemble_options(k, "piles poured"));
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  analysis::PileEnsemble<D> e(ec);
-  PourTotals totals;
-  for (auto& [one, t] : results) {
-    e.merge(one);
-    totals.merge(t);
-  }
+  auto [e, totals] = merge_realizations<analysis::PileEnsemble<D>>(ec, results);
   if (totals.not_settled)
     std::fprintf(stderr, "warning: %zu piles stopped on the time limit, not at rest\n", totals.not_settled);
 
@@ -465,12 +472,7 @@ void run_silo_case(const SiloCase& sc, const Knobs& k) {
       },
       ensemble_options(k, "silos filled"));
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  analysis::SiloEnsemble<D> e(ec);
-  PourTotals totals;
-  for (auto& [one, t] : results) {
-    e.merge(one);
-    totals.merge(t);
-  }
+  auto [e, totals] = merge_realizations<analysis::SiloEnsemble<D>>(ec, results);
   write_lines(dir, e, D == 2 ? std::array<const char*, 2>{"x", "y"} : std::array<const char*, 2>{"x", "z"});
   const auto R0 = analysis::contact_vectors(first);
   io::write_particles_csv(dir + "/particles.csv", first, &R0);
