@@ -8,7 +8,10 @@ project(grainline VERSION 0.1.0
 option(GRAINLINE_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
 option(GRAINLINE_BUILD_EXAMPLES "Build the examples" ${PROJECT_IS_TOP_LEVEL})
 option(GRAINLINE_BUILD_BENCHMARKS "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
-option(GRAINLINE_NATIVE "Compile examples/benchmarks with -march=native" OFF)
+# Instruction set for our own tests, examples and benchmarks (consumers choose their own
+# flags): empty = the compiler's default (x86-64: SSE2, 2 doubles per SIMD lane);
+# x86-64-v3 = AVX2, 4 lanes, any x86 CPU since about 2015; native = this machine.
+set(GRAINLINE_ARCH "" CACHE STRING "-march= for tests, examples and benchmarks (e.g. x86-64-v3, native; empty: compiler default)")
 
 if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   # Physics runs are hopeless unoptimised: Release is the default for everything here.
@@ -39,8 +42,11 @@ endif()
 # Warnings for our own targets (not imposed on consumers).
 add_library(grainline_warnings INTERFACE)
 target_compile_options(grainline_warnings INTERFACE -Wall -Wextra -Wpedantic)
-if(GRAINLINE_NATIVE)
-  target_compile_options(grainline_warnings INTERFACE -march=native)
+if(GRAINLINE_ARCH)
+  # No fused multiply-add: with FMA contraction the scalar (wall) and SIMD (pair) paths of
+  # the one contact kernel would round differently, and the results would depend on the
+  # instruction set. Without it, every -march gives the same bits as the default build.
+  target_compile_options(grainline_warnings INTERFACE -march=${GRAINLINE_ARCH} -ffp-contract=off)
 endif()
 
 include(CMakePackageConfigHelpers)

@@ -1198,11 +1198,18 @@ class Simulation {
     contacts_ = 0;
     worst_overlap_ = 0;
     const bool periodic = opt_.domain.any_periodic();
-    if (opt_.track_energy && update_history) {
-      if (periodic) pair_forces<true, true>(dt); else pair_forces<false, true>(dt);
+    const bool ledger = opt_.track_energy && update_history;
+    // Each switch gets its own instantiation, so the hot loop carries no test of an option
+    // that is off (sleep, the ledger, periodic images).
+    auto pairs = [&]<bool Periodic, bool Ledger>() {
+      if (opt_.sleep.enabled) pair_forces<Periodic, Ledger, true>(dt);
+      else pair_forces<Periodic, Ledger, false>(dt);
+    };
+    if (ledger) {
+      if (periodic) pairs.template operator()<true, true>(); else pairs.template operator()<false, true>();
       wall_forces<true>(dt);
     } else {
-      if (periodic) pair_forces<true, false>(dt); else pair_forces<false, false>(dt);
+      if (periodic) pairs.template operator()<true, false>(); else pairs.template operator()<false, false>();
       wall_forces<false>(dt);
     }
     if (worst_overlap_ > opt_.max_overlap_fraction) overlap_blow_up();
@@ -1231,14 +1238,18 @@ class Simulation {
     for (std::size_t i = 0; i < p_.size(); ++i) packed_[i] = {p_.x[i], p_.v[i], p_.w[i], p_.radius[i]};
   }
 
-  template <bool Periodic, bool Ledger>
+  template <bool Periodic, bool Ledger, bool Sleep>
   void pair_forces(double dt) {
     const std::size_t n = p_.size();
     const ImageShiftsT shifts(opt_.domain);
-    if (slots_.size() < pairs_.pair_count()) slots_.resize(pairs_.pair_count());
-    const bool sleep_on = opt_.sleep.enabled;
+    // Ledger runs one lane at a time (it needs per-contact energies); same arithmetic.
+    constexpr int W = Ledger ? 1 : lanes::k_width;
+    using T = std::conditional_t<Ledger, double, lanes::Batch>;
+    // W spare slots: the last batch is padded with copies of the last contact, so the
+    // gather needs no bounds test.
+    if (slots_.size() < pairs_.pair_count() + W) slots_.resize(pairs_.pair_count() + W);
     frozen_used_ = 0;
-    if (sleep_on) {
+    if constexpr (Sleep) {
       frozen_f_.resize(pairs_.pair_count());
       if constexpr (Law::frictional) frozen_t_.resize(pairs_.pair_count());
       frozen_ok_.resize(pairs_.pair_count(), 0);
@@ -1248,16 +1259,20 @@ class Simulation {
     const Packed* __restrict pk = packed_.data();
     const std::uint32_t* __restrict row = pairs_.row.data();
     const std::uint32_t* __restrict partner = pairs_.partner.data();
+    const std::uint8_t* __restrict image = Periodic ? pairs_.image.data() : nullptr;
+    // Hoisted: through state_ the compiler reloads its base pointer after every store
+    // (10 % of this function's samples in 3D).
+    State* __restrict history = k_has_state ? state_.data() : nullptr;
     for (std::uint32_t i = 0; i < n; ++i) {
       const Vec<D> xi = pk[i].x;
       const double ri = pk[i].r;
       for (std::uint32_t q = row[i]; q < row[i + 1]; ++q) {
         const std::uint32_t j = partner[q];
         Vec<D> dx = xi - pk[j].x;
-        if constexpr (Periodic) dx -= shifts.shift[pairs_.image[q]];
+        if constexpr (Periodic) dx -= shifts.shift[image[q]];
         const double rs = ri + pk[j].r;
         const bool touching = dx.squaredNorm() < rs * rs;
-        if (sleep_on && touching) {
+        if (Sleep && touching) {
           // Two still particles (asleep or fixed): reuse the force they had.
           if (still(i) && still(j) && frozen_ok_[q]) {
             p_.f[i] += frozen_f_[q];
@@ -1277,8 +1292,8 @@ class Simulation {
         if constexpr (Ledger || D == 2) {
           if (touching) slot[nc++] = {i, j, q};
           else if constexpr (k_has_state) {
-            ledger_.tangential += law_.template released_energy<D>(state_[q]);
-            state_[q] = State{};
+            ledger_.tangential += law_.template released_energy<D>(history[q]);
+            history[q] = State{};
           }
         } else {
           // Branch-free: always write the slot, count it only when touching; a pair out of
@@ -1286,32 +1301,31 @@ class Simulation {
           // separation).
           slot[nc] = {i, j, q};
           nc += touching;
-          if constexpr (k_has_state) state_[q].xi *= static_cast<double>(touching);
+          if constexpr (k_has_state) history[q].xi *= static_cast<double>(touching);
         }
       }
     }
-    // Ledger runs one lane at a time (it needs per-contact energies); same arithmetic.
-    constexpr int W = Ledger ? 1 : lanes::k_width;
-    using T = std::conditional_t<Ledger, double, lanes::Batch>;
+    if (nc)
+      for (int l = 0; l < W; ++l) slot[nc + l] = slot[nc - 1];
     contacts_ += nc + frozen_used_;
     slot_count_ = nc;
     if (threads() == 1 || Ledger) {
       // One thread: each batch adds its forces right away, in contact order, which is the
       // order of pass 3, so the bits are the same either way.
       for (std::size_t b = 0; b < nc; b += W)
-        evaluate_batch<T, W, Periodic, Ledger, true>(b, std::min<std::size_t>(W, nc - b), shifts, dt);
+        evaluate_batch<T, W, Periodic, Ledger, Sleep, true>(b, std::min<std::size_t>(W, nc - b), shifts, dt);
       return;
     }
     out_f_.resize(nc);
     out_ov_.resize(nc);
-    if constexpr (Law::frictional) out_t_.resize(nc);
+    if constexpr (Law::frictional) out_t_.resize(2 * nc);
     const std::int64_t nb = static_cast<std::int64_t>((nc + W - 1) / W);
 #if defined(_OPENMP)
 #pragma omp parallel for schedule(static) num_threads(threads())
 #endif
     for (std::int64_t bb = 0; bb < nb; ++bb) {
       const std::size_t b = static_cast<std::size_t>(bb) * W;
-      evaluate_batch<T, W, Periodic, Ledger, false>(b, std::min<std::size_t>(W, nc - b), shifts, dt);
+      evaluate_batch<T, W, Periodic, Ledger, Sleep, false>(b, std::min<std::size_t>(W, nc - b), shifts, dt);
     }
     auto* __restrict f = p_.f.data();
     auto* __restrict tq = p_.torque.data();
@@ -1321,29 +1335,30 @@ class Simulation {
       f[sl.i] += out_f_[k];
       f[sl.j] -= out_f_[k];
       if constexpr (Law::frictional) {
-        tq[sl.i] -= pk[sl.i].r * out_t_[k];
-        tq[sl.j] -= pk[sl.j].r * out_t_[k];
+        tq[sl.i] -= out_t_[2 * k];
+        tq[sl.j] -= out_t_[2 * k + 1];
       }
       if (out_ov_[k] > frac) note_overlap(out_ov_[k], sl.i, sl.j);
     }
   }
 
-  // Contacts b .. b+count-1 of slots_ in the lanes of T (count <= W; missing lanes repeat
-  // the last contact and are not written back).
-  template <class T, int W, bool Periodic, bool Ledger, bool Accumulate>
+  // Contacts b .. b+count-1 of slots_ in the lanes of T (count <= W; missing lanes read
+  // the padding copies of the last contact and are not written back).
+  template <class T, int W, bool Periodic, bool Ledger, bool Sleep, bool Accumulate>
   GRAINLINE_INLINE void evaluate_batch(std::size_t b, std::size_t count, const ImageShiftsT& shifts, double dt) {
     constexpr int S = contact::LaneContact<T, D>::spin_dim;
-    alignas(64) double dx[D][W], vr[D][W], wr[S][W], rs[W], cn[W], ct[W], re[W], xi[D][W];
+    alignas(64) double dx[D][W], vr[D][W], wr[S][W], ra[W], rb[W], cn[W], ct[W], re[W], xi[D][W];
     const ContactSlot* __restrict slots = slots_.data();
     const Packed* __restrict pk = packed_.data();
     const Coefficients* __restrict coef = coef_.data();
     State* __restrict state = k_has_state ? state_.data() : nullptr;
+    const std::uint8_t* __restrict image = Periodic ? pairs_.image.data() : nullptr;
     for (int l = 0; l < W; ++l) {
-      const auto& sl = slots[b + std::min<std::size_t>(l, count - 1)];
+      const auto& sl = slots[b + l];
       const Packed& pi = pk[sl.i];
       const Packed& pj = pk[sl.j];
       Vec<D> d = pi.x - pj.x;
-      if constexpr (Periodic) d -= shifts.shift[pairs_.image[sl.q]];
+      if constexpr (Periodic) d -= shifts.shift[image[sl.q]];
       const Vec<D> vv = pi.v - pj.v;
       const double ri = pi.r, rj = pj.r;
       for (int a = 0; a < D; ++a) {
@@ -1355,7 +1370,8 @@ class Simulation {
         const Vec3 ws = ri * pi.w + rj * pj.w;
         for (int a = 0; a < 3; ++a) wr[a][l] = ws[a];
       }
-      rs[l] = ri + rj;
+      ra[l] = ri;
+      rb[l] = rj;
       const auto& c = coef[sl.q];
       cn[l] = c.cn;
       ct[l] = c.ct;
@@ -1383,7 +1399,8 @@ class Simulation {
     const T r = lanes::sqrt(rsq);
     const T rinv = T(1.0) / r;
     for (int a = 0; a < D; ++a) c.n[a] = dxv[a] * rinv;
-    c.overlap = load(rs) - r;
+    const T ri = load(ra), rj = load(rb);
+    c.overlap = (ri + rj) - r;
     c.cn = load(cn);
     c.ct = load(ct);
     c.r_eff = load(re);
@@ -1392,8 +1409,9 @@ class Simulation {
       u_before = 0.5 * Law::spring_type::scale(c.overlap, c.r_eff) * law_.params().kt *
                  (c.xi[0] * c.xi[0] + c.xi[1] * c.xi[1] + (D == 3 ? c.xi[D - 1] * c.xi[D - 1] : 0.0));
     law_.template kernel<T, D>(c, dt);
-    // Results back to per-contact slots.
-    alignas(64) double fo[D][W], to[S][W], xo[D][W], ov[W];
+    // Results back to per-contact slots: the force on i, the torques r_i n x F_t and
+    // r_j n x F_t (subtracted from both), the new history.
+    alignas(64) double fo[D][W], ti[S][W], tj[S][W], xo[D][W], ov[W], rm[W];
     T ft_n[S];
     if constexpr (D == 2) ft_n[0] = c.n[0] * c.ft[1] - c.n[1] * c.ft[0];
     else {
@@ -1409,43 +1427,65 @@ class Simulation {
       store(c.fn * c.n[a] + c.ft[a], fo[a]);
       store(c.xi[a], xo[a]);
     }
-    for (int a = 0; a < S; ++a) store(ft_n[a], to[a]);
+    [[maybe_unused]] alignas(64) double tn[S][W];
+    if constexpr (Law::frictional)
+      for (int a = 0; a < S; ++a) {
+        store(ri * ft_n[a], ti[a]);
+        store(rj * ft_n[a], tj[a]);
+        if constexpr (Sleep) store(ft_n[a], tn[a]);
+      }
+    const double frac = opt_.max_overlap_fraction;
+    const T rmin = lanes::min(ri, rj);
+    // The overlap guard looks at single contacts only when some lane is past the limit.
+    const bool deep = lanes::any(c.overlap > T(frac) * rmin);
     store(c.overlap, ov);
+    store(rmin, rm);
     Vec<D>* __restrict of = Accumulate ? nullptr : out_f_.data();
     Spin<D>* __restrict ot = Law::frictional && !Accumulate ? out_t_.data() : nullptr;
     Vec<D>* __restrict fp = p_.f.data();
     Spin<D>* __restrict tp = p_.torque.data();
-    const double frac = opt_.max_overlap_fraction;
     for (std::size_t l = 0; l < count; ++l) {
       const auto& sl = slots[b + l];
       Vec<D> fv;
       for (int a = 0; a < D; ++a) fv[a] = fo[a][l];
-      Spin<D> tv;
-      if constexpr (D == 2) tv = to[0][l];
-      else tv = Vec3(to[0][l], to[1][l], to[2][l]);
-      if (opt_.sleep.enabled && still(sl.i) && still(sl.j)) {
-        frozen_f_[sl.q] = fv;
-        if constexpr (Law::frictional) frozen_t_[sl.q] = tv;
-        frozen_ok_[sl.q] = 1;
+      Spin<D> tvi, tvj;
+      if constexpr (D == 2) {
+        tvi = ti[0][l];
+        tvj = tj[0][l];
+      } else {
+        tvi = Vec3(ti[0][l], ti[1][l], ti[2][l]);
+        tvj = Vec3(tj[0][l], tj[1][l], tj[2][l]);
+      }
+      if constexpr (Sleep) {
+        if (still(sl.i) && still(sl.j)) {
+          frozen_f_[sl.q] = fv;
+          if constexpr (Law::frictional) {
+            if constexpr (D == 2) frozen_t_[sl.q] = tn[0][l];
+            else frozen_t_[sl.q] = Vec3(tn[0][l], tn[1][l], tn[2][l]);
+          }
+          frozen_ok_[sl.q] = 1;
+        }
       }
       if constexpr (Accumulate) {
         fp[sl.i] += fv;
         fp[sl.j] -= fv;
         if constexpr (Law::frictional) {
-          tp[sl.i] -= pk[sl.i].r * tv;
-          tp[sl.j] -= pk[sl.j].r * tv;
+          tp[sl.i] -= tvi;
+          tp[sl.j] -= tvj;
         }
       } else {
         of[b + l] = fv;
-        if constexpr (Law::frictional) ot[b + l] = tv;
+        if constexpr (Law::frictional) {
+          ot[2 * (b + l)] = tvi;
+          ot[2 * (b + l) + 1] = tvj;
+        }
       }
       if constexpr (k_has_state)
         for (int a = 0; a < D; ++a) state[sl.q].xi[a] = xo[a][l];
-      const double rmin = std::min(pk[sl.i].r, pk[sl.j].r);
       if constexpr (Accumulate) {
-        if (ov[l] > frac * rmin) note_overlap(ov[l] / rmin, sl.i, sl.j);
+        if (deep && ov[l] > frac * rm[l]) note_overlap(ov[l] / rm[l], sl.i, sl.j);
       } else {
-        out_ov_[b + l] = ov[l] / rmin;  // checked in the serial pass (no shared writes here)
+        out_ov_[b + l] = ov[l] / rm[l];  // checked in the serial pass (no shared writes here)
       }
     }
     if constexpr (Ledger) {
@@ -1526,7 +1566,7 @@ class Simulation {
   std::vector<ContactSlot> slots_;  // contacts of the current force evaluation
   std::vector<Packed> packed_;      // x, v, w, r of every particle for the force loop
   std::vector<Vec<D>> out_f_;       // force on i of each contact
-  std::vector<Spin<D>> out_t_;      // n x F_t of each contact (torques follow)
+  std::vector<Spin<D>> out_t_;      // r_i n x F_t, r_j n x F_t of each contact
   std::vector<double> out_ov_;      // overlap / smaller radius of each contact
   // Settled-work skipping (SleepOptions): per particle, per pair.
   std::vector<std::uint8_t> asleep_, moving_, sleep_blocked_;

@@ -23,28 +23,34 @@ namespace stdx = std::experimental;
 using Batch = stdx::native_simd<double>;
 inline constexpr int k_width = static_cast<int>(Batch::size());
 
-inline double sqrt(double x) { return std::sqrt(x); }
-inline double abs(double x) { return std::abs(x); }
-inline double select(bool m, double a, double b) { return m ? a : b; }
-inline bool any(bool m) { return m; }
+
+GRAINLINE_INLINE double sqrt(double x) { return std::sqrt(x); }
+GRAINLINE_INLINE double abs(double x) { return std::abs(x); }
+GRAINLINE_INLINE double select(bool m, double a, double b) { return m ? a : b; }
+GRAINLINE_INLINE bool any(bool m) { return m; }
+GRAINLINE_INLINE double min(double a, double b) { return b < a ? b : a; }
 
 template <class Abi>
-stdx::simd<double, Abi> sqrt(const stdx::simd<double, Abi>& x) {
+GRAINLINE_INLINE stdx::simd<double, Abi> sqrt(const stdx::simd<double, Abi>& x) {
   return stdx::sqrt(x);
 }
 template <class Abi>
-stdx::simd<double, Abi> abs(const stdx::simd<double, Abi>& x) {
+GRAINLINE_INLINE stdx::simd<double, Abi> abs(const stdx::simd<double, Abi>& x) {
   return stdx::abs(x);
 }
 template <class Abi>
-stdx::simd<double, Abi> select(const stdx::simd_mask<double, Abi>& m, const stdx::simd<double, Abi>& a,
+GRAINLINE_INLINE stdx::simd<double, Abi> select(const stdx::simd_mask<double, Abi>& m, const stdx::simd<double, Abi>& a,
                                const stdx::simd<double, Abi>& b) {
   auto r = b;
   stdx::where(m, r) = a;
   return r;
 }
 template <class Abi>
-bool any(const stdx::simd_mask<double, Abi>& m) {
+GRAINLINE_INLINE stdx::simd<double, Abi> min(const stdx::simd<double, Abi>& a, const stdx::simd<double, Abi>& b) {
+  return stdx::min(a, b);
+}
+template <class Abi>
+GRAINLINE_INLINE bool any(const stdx::simd_mask<double, Abi>& m) {
   return stdx::any_of(m);
 }
 

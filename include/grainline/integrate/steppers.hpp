@@ -14,6 +14,22 @@ struct NoHook {
   void operator()(std::size_t) const {}
 };
 
+/// v += h F/m, w += h T/I for every particle (fixed ones have 1/m = 1/I = 0).
+template <int D>
+inline void kick(ParticleSet<D>& p, double h) {
+  const std::size_t n = p.size();
+  auto* __restrict v = p.v.data();
+  auto* __restrict w = p.w.data();
+  const auto* __restrict f = p.f.data();
+  const auto* __restrict t = p.torque.data();
+  const double* __restrict im = p.inv_mass.data();
+  const double* __restrict ii = p.inv_inertia.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    v[i] += (h * im[i]) * f[i];
+    w[i] += (h * ii[i]) * t[i];
+  }
+}
+
 template <class S, int D>
 concept Stepper = requires(S s, ParticleSet<D>& p, double dt) {
   { s.initial_integrate(p, dt, NoHook{}) };
@@ -36,21 +52,25 @@ struct VelocityVerlet {
   void initial_integrate(ParticleSet<D>& p, double dt, Hook&& after = {}) const {
     const double h = 0.5 * dt;
     const std::size_t n = p.size();
+    // Raw restrict pointers: through the vectors the compiler reloads every base pointer
+    // after each store (measured: ~10 % of this loop's instructions).
+    auto* __restrict x = p.x.data();
+    auto* __restrict v = p.v.data();
+    auto* __restrict w = p.w.data();
+    const auto* __restrict f = p.f.data();
+    const auto* __restrict t = p.torque.data();
+    const double* __restrict im = p.inv_mass.data();
+    const double* __restrict ii = p.inv_inertia.data();
     for (std::size_t i = 0; i < n; ++i) {
-      p.v[i] += (h * p.inv_mass[i]) * p.f[i];
-      p.x[i] += dt * p.v[i];
-      p.w[i] += (h * p.inv_inertia[i]) * p.torque[i];
+      v[i] += (h * im[i]) * f[i];
+      x[i] += dt * v[i];
+      w[i] += (h * ii[i]) * t[i];
       after(i);
     }
   }
   template <int D>
   void final_integrate(ParticleSet<D>& p, double dt) const {
-    const double h = 0.5 * dt;
-    const std::size_t n = p.size();
-    for (std::size_t i = 0; i < n; ++i) {
-      p.v[i] += (h * p.inv_mass[i]) * p.f[i];
-      p.w[i] += (h * p.inv_inertia[i]) * p.torque[i];
-    }
+    kick(p, 0.5 * dt);
   }
 };
 
@@ -71,11 +91,7 @@ struct SymplecticEuler {
   }
   template <int D>
   void final_integrate(ParticleSet<D>& p, double dt) const {
-    const std::size_t n = p.size();
-    for (std::size_t i = 0; i < n; ++i) {
-      p.v[i] += (dt * p.inv_mass[i]) * p.f[i];
-      p.w[i] += (dt * p.inv_inertia[i]) * p.torque[i];
-    }
+    kick(p, dt);
   }
 };
 
