@@ -812,8 +812,10 @@ class Simulation {
     } else {
       const double lim = 0.25 * opt_.skin * opt_.skin;
       const Vec<D>* __restrict xb = x_build_.data();
-      packed_.resize(p_.size());
-      Packed* __restrict pk = packed_.data();
+      where_.resize(p_.size());
+      motion_.resize(p_.size());
+      Where* __restrict pk = where_.data();
+      Motion* __restrict mo = motion_.data();
       const Vec<D>* __restrict v = p_.v.data();
       const Spin<D>* __restrict w = p_.w.data();
       const double* __restrict rad = p_.radius.data();
@@ -821,7 +823,8 @@ class Simulation {
         past |= !((x[i] - xb[i]).squaredNorm() <= lim);
         f[i] = (im[i] != 0.0 ? m[i] : 0.0) * g;
         tq[i] = DimTraits<D>::zero_spin();
-        pk[i] = {x[i], v[i], w[i], rad[i]};
+        pk[i] = {x[i], rad[i]};
+        mo[i] = {v[i], w[i]};
       });
     }
     if (past) rebuild();  // (it also stops on a non-finite position)
@@ -1225,17 +1228,25 @@ class Simulation {
   struct ContactSlot {
     std::uint32_t i, j, q;
   };
-  // What a contact reads of a particle, in one record (one or two cache lines per gather
-  // instead of four separate arrays). Refreshed in the drift pass; the arrays of the
-  // ParticleSet stay the public state.
-  struct alignas(16) Packed {
-    Vec<D> x, v;
-    Spin<D> w;
+  // What a contact reads of a particle, in two records: where it is (x, r: all the
+  // contact search reads, 32 bytes, two per cache line) and how it moves (v, w: read only
+  // for pairs in contact). Refreshed in the drift pass; the arrays of the ParticleSet stay
+  // the public state.
+  struct alignas(32) Where {
+    Vec<D> x;
     double r;
   };
+  struct Motion {
+    Vec<D> v;
+    Spin<D> w;
+  };
   void pack_particles() {
-    packed_.resize(p_.size());
-    for (std::size_t i = 0; i < p_.size(); ++i) packed_[i] = {p_.x[i], p_.v[i], p_.w[i], p_.radius[i]};
+    where_.resize(p_.size());
+    motion_.resize(p_.size());
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+      where_[i] = {p_.x[i], p_.radius[i]};
+      motion_[i] = {p_.v[i], p_.w[i]};
+    }
   }
 
   template <bool Periodic, bool Ledger, bool Sleep>
@@ -1256,7 +1267,7 @@ class Simulation {
     }
     ContactSlot* __restrict slot = slots_.data();
     std::size_t nc = 0;
-    const Packed* __restrict pk = packed_.data();
+    const Where* __restrict pk = where_.data();
     const std::uint32_t* __restrict row = pairs_.row.data();
     const std::uint32_t* __restrict partner = pairs_.partner.data();
     const std::uint8_t* __restrict image = Periodic ? pairs_.image.data() : nullptr;
@@ -1349,25 +1360,28 @@ class Simulation {
     constexpr int S = contact::LaneContact<T, D>::spin_dim;
     alignas(64) double dx[D][W], vr[D][W], wr[S][W], ra[W], rb[W], cn[W], ct[W], re[W], xi[D][W];
     const ContactSlot* __restrict slots = slots_.data();
-    const Packed* __restrict pk = packed_.data();
+    const Where* __restrict pk = where_.data();
+    const Motion* __restrict mo = motion_.data();
     const Coefficients* __restrict coef = coef_.data();
     State* __restrict state = k_has_state ? state_.data() : nullptr;
     const std::uint8_t* __restrict image = Periodic ? pairs_.image.data() : nullptr;
     for (int l = 0; l < W; ++l) {
       const auto& sl = slots[b + l];
-      const Packed& pi = pk[sl.i];
-      const Packed& pj = pk[sl.j];
+      const Where& pi = pk[sl.i];
+      const Where& pj = pk[sl.j];
+      const Motion& mi = mo[sl.i];
+      const Motion& mj = mo[sl.j];
       Vec<D> d = pi.x - pj.x;
       if constexpr (Periodic) d -= shifts.shift[image[sl.q]];
-      const Vec<D> vv = pi.v - pj.v;
+      const Vec<D> vv = mi.v - mj.v;
       const double ri = pi.r, rj = pj.r;
       for (int a = 0; a < D; ++a) {
         dx[a][l] = d[a];
         vr[a][l] = vv[a];
       }
-      if constexpr (D == 2) wr[0][l] = ri * pi.w + rj * pj.w;
+      if constexpr (D == 2) wr[0][l] = ri * mi.w + rj * mj.w;
       else {
-        const Vec3 ws = ri * pi.w + rj * pj.w;
+        const Vec3 ws = ri * mi.w + rj * mj.w;
         for (int a = 0; a < 3; ++a) wr[a][l] = ws[a];
       }
       ra[l] = ri;
@@ -1564,7 +1578,8 @@ class Simulation {
   std::vector<State> state_;
   std::vector<Coefficients> coef_;  // per pair, refreshed with the list
   std::vector<ContactSlot> slots_;  // contacts of the current force evaluation
-  std::vector<Packed> packed_;      // x, v, w, r of every particle for the force loop
+  std::vector<Where> where_;        // x, r of every particle for the force loop
+  std::vector<Motion> motion_;      // v, w of every particle for the force loop
   std::vector<Vec<D>> out_f_;       // force on i of each contact
   std::vector<Spin<D>> out_t_;      // r_i n x F_t, r_j n x F_t of each contact
   std::vector<double> out_ov_;      // overlap / smaller radius of each contact
