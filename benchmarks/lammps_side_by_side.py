@@ -13,6 +13,7 @@ Timings are the minimum of --repeats interleaved runs (these machines vary by 10
 between identical runs). Writes CSV (every run) and prints the ratios.
 
 Usage: lammps_side_by_side.py --build BUILD_DIR [--out DIR] [--repeats 3] [--quick]
+                              [--also x86-64-v3=BUILD_V3 ...]
 Needs `lmp` (Debian package lammps) on PATH.
 """
 import argparse
@@ -55,12 +56,22 @@ def main():
     ap.add_argument("--out", default=None, help="work and output directory [BUILD/bench-lammps]")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--quick", action="store_true", help="shorter timing runs")
+    ap.add_argument("--also", action="append", default=[], metavar="LABEL=BUILD",
+                    help="another grainline build timed beside the first, one thread, cell list "
+                         "(e.g. x86-64-v3=build-v3, configured with -DGRAINLINE_ARCH=x86-64-v3)")
     a = ap.parse_args()
     if not shutil.which("lmp"):
         sys.exit("lmp not found: apt-get install -y lammps")
     bench = os.path.abspath(os.path.join(a.build, "benchmarks", "bench_throughput"))
     if not os.path.exists(bench):
         sys.exit(f"{bench} not found: build grainline with -DGRAINLINE_BUILD_BENCHMARKS=ON")
+    others = []
+    for spec in a.also:
+        label, _, d = spec.partition("=")
+        b = os.path.abspath(os.path.join(d, "benchmarks", "bench_throughput"))
+        if not label or not os.path.exists(b):
+            sys.exit(f"--also {spec}: expected LABEL=BUILD with BUILD/benchmarks/bench_throughput")
+        others.append((label, b))
     out = os.path.abspath(a.out or os.path.join(a.build, "bench-lammps"))
     os.makedirs(out, exist_ok=True)
     py = sys.executable
@@ -85,6 +96,10 @@ def main():
         t, n, ck = grainline(bench, "pile2d", "final_serial.dump", steps2d, out, 2)
         rows.append(dict(scene="pile2d settled", code="grainline", variant="cell, 2 threads", particles=n,
                          steps=steps2d, seconds=t, checksum=ck))
+        for label, b in others:
+            t, n, ck = grainline(b, "pile2d", "final_serial.dump", steps2d, out)
+            rows.append(dict(scene="pile2d settled", code="grainline", variant=f"cell, 1 thread, {label}",
+                             particles=n, steps=steps2d, seconds=t, checksum=ck))
 
     # ---- 3D box: the whole drop from the same data file, then the settled box.
     run([py, os.path.join(LMP_DIR, "make_box3d.py"), "box3d_init.data"], out)
@@ -97,6 +112,10 @@ def main():
     t, n, ck = grainline(bench, "box3d", "box3d_init.data", sum(l[1] for l in loops), out)
     rows.append(dict(scene="box3d drop", code="grainline", variant="cell, 1 thread", particles=n,
                      steps=sum(l[1] for l in loops), seconds=t, checksum=ck))
+    for label, b in others:
+        t, n, ck = grainline(b, "box3d", "box3d_init.data", sum(l[1] for l in loops), out)
+        rows.append(dict(scene="box3d drop", code="grainline", variant=f"cell, 1 thread, {label}", particles=n,
+                         steps=sum(l[1] for l in loops), seconds=t, checksum=ck))
     # in.box3d writes final_<tag>.dump like in.pile2d: the tag keeps them apart.
     run([py, os.path.join(LMP_DIR, "dump_to_data.py"), "final_box3d.dump", "box3d_settled.data"], out)
     for r in range(a.repeats):
@@ -111,6 +130,10 @@ def main():
         t, n, ck = grainline(bench, "box3d", "box3d_settled.data", steps3d, out, 2)
         rows.append(dict(scene="box3d settled", code="grainline", variant="cell, 2 threads", particles=n,
                          steps=steps3d, seconds=t, checksum=ck))
+        for label, b in others:
+            t, n, ck = grainline(b, "box3d", "box3d_settled.data", steps3d, out)
+            rows.append(dict(scene="box3d settled", code="grainline", variant=f"cell, 1 thread, {label}",
+                             particles=n, steps=steps3d, seconds=t, checksum=ck))
 
     for r in rows:
         r["particle_steps_per_s"] = r["particles"] * r["steps"] / r["seconds"]
@@ -126,10 +149,10 @@ def main():
         k = (r["scene"], r["code"], r["variant"])
         if k not in best or r["particle_steps_per_s"] > best[k]:
             best[k] = r["particle_steps_per_s"]
-    print(f"\n{'scene':<16} {'code':<10} {'variant':<18} {'particle-steps/s':>17} {'vs LAMMPS':>10}")
+    print(f"\n{'scene':<16} {'code':<10} {'variant':<28} {'particle-steps/s':>17} {'vs LAMMPS':>10}")
     for (scene, code, var), v in sorted(best.items()):
         ref = best.get((scene, "lammps", "serial"))
-        print(f"{scene:<16} {code:<10} {var:<18} {v:17.3e} {v / ref:9.2f}x")
+        print(f"{scene:<16} {code:<10} {var:<28} {v:17.3e} {v / ref:9.2f}x")
     summary = os.path.join(out, "throughput_best.csv")
     with open(summary, "w", newline="") as f:
         w = csv.writer(f)
