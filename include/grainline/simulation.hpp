@@ -1303,7 +1303,9 @@ class Simulation {
         if constexpr (Ledger || D == 2) {
           if (touching) slot[nc++] = {i, j, q};
           else if constexpr (k_has_state) {
-            ledger_.tangential += law_.template released_energy<D>(history[q]);
+            // (Booked only with the ledger on: a running sum in memory is a chain of
+            // store-to-load waits through every pair out of contact.)
+            if constexpr (Ledger) ledger_.tangential += law_.template released_energy<D>(history[q]);
             history[q] = State{};
           }
         } else {
