@@ -159,6 +159,11 @@ def main():
         w.writerow(["scene", "code", "variant", "particle_steps_per_s", "ratio_to_lammps"])
         for (scene, code, var), v in sorted(best.items()):
             w.writerow([scene, code, var, f"{v:.4e}", f"{v / best[(scene, 'lammps', 'serial')]:.3f}"])
+    # Every grainline variant (neighbour search, threads, instruction set) must give the same
+    # trajectory: the checksum of the final positions, bit for bit.
+    for scene in sorted({r["scene"] for r in rows}):
+        sums = {r["checksum"] for r in rows if r["scene"] == scene and r["code"] == "grainline"}
+        print(f"{scene}: {'the same final positions, bit for bit, in every grainline variant' if len(sums) == 1 else 'WARNING: grainline variants differ: ' + ', '.join(sorted(sums))}")
     print(f"\nwrote {path} and {summary}")
 
 
