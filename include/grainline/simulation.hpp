@@ -1298,8 +1298,8 @@ class Simulation {
           }
           frozen_ok_[q] = 0;
         }
-        // Measured on the benchmark scenes: branch-free pays in 3D (+19 %), the branch pays
-        // in 2D (+7 %), where the pass is shorter than a mispredicted branch is costly.
+        // Measured on the benchmark scenes (docs/performance.md): branch-free pays in 3D
+        // (the branch: -18 %), the branch pays in 2D (branch-free: -33 %).
         if constexpr (Ledger || D == 2) {
           if (touching) slot[nc++] = {i, j, q};
           else if constexpr (k_has_state) {
