@@ -55,24 +55,30 @@ void add_common(CLI::App* c, Knobs& k) {
                 "run only this case (repeatable): pile2d_narrow, pile2d_rained, pile2d_mono, pile3d_narrow, "
                 "pile3d_rained, silo2d_rough, silo2d_smooth, silo2d_frictionless, silo3d_rough");
 }
+// The dips, fits and error bars are over realizations: one is refused before pouring,
+// not after (a 6000-grain 3D pile of one realization used to fail only at the analysis).
+const CLI::Validator k_ensemble =
+    CLI::Range(std::size_t{2}, std::size_t{1000000000})
+        .description("at least 2 (standard errors are over realizations)");
+
 void add_pile(CLI::App* c, PileKnobs& p, bool with_3d) {
   c->add_option("--particles", p.particles, "grains per 2D pile (paper: ~6000)")->capture_default_str();
-  c->add_option("--realizations", p.realizations, "2D piles per case (paper: 1000)")->capture_default_str();
+  c->add_option("--realizations", p.realizations, "2D piles per case (paper: 1000)")->check(k_ensemble)->capture_default_str();
   if (!with_3d) return;
   c->add_flag("--3d", p.three_d, "also pour small 3D piles (narrow source, rained)");
   c->add_option("--particles-3d", p.particles_3d, "grains per 3D pile (paper: ~350 000)")->capture_default_str();
-  c->add_option("--realizations-3d", p.realizations_3d, "3D piles per case (paper: 30)")->capture_default_str();
+  c->add_option("--realizations-3d", p.realizations_3d, "3D piles per case (paper: 30)")->check(k_ensemble)->capture_default_str();
 }
 void add_silo(CLI::App* c, SiloKnobs& s, bool with_3d) {
   c->add_option("--silo-width", s.width, "2D silo width W_s, d_p (paper: 20)")->capture_default_str();
   c->add_option("--silo-particles", s.particles, "grains per 2D silo (0 = fill to 12 W_s)")->capture_default_str();
-  c->add_option("--silo-realizations", s.realizations, "2D silos per case (paper: 600)")->capture_default_str();
+  c->add_option("--silo-realizations", s.realizations, "2D silos per case (paper: 600)")->check(k_ensemble)->capture_default_str();
   if (!with_3d) return;
   c->add_flag("--3d", s.three_d, "also fill a small 3D rough silo");
   c->add_option("--silo-width-3d", s.width_3d, "3D silo width, d_p (paper: 20)")->capture_default_str();
   c->add_option("--silo-depth-3d", s.depth_3d, "3D silo depth (y), d_p (paper: 25)")->capture_default_str();
   c->add_option("--silo-fill-3d", s.fill_3d, "3D silo fill height, d_p (paper: ~266)")->capture_default_str();
-  c->add_option("--silo-realizations-3d", s.realizations_3d, "3D silos (paper: 300)")->capture_default_str();
+  c->add_option("--silo-realizations-3d", s.realizations_3d, "3D silos (paper: 300)")->check(k_ensemble)->capture_default_str();
 }
 
 Knobs with(const Knobs& k, std::size_t realizations) {
