@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -35,6 +36,7 @@
 #include "grainline/io/binary.hpp"
 #include "grainline/neighbor/cell_list.hpp"
 #include "grainline/neighbor/kdtree_search.hpp"
+#include "grainline/neighbor/touch_test.hpp"
 #include "grainline/particles/particle_set.hpp"
 
 namespace grainline {
@@ -751,11 +753,16 @@ class Simulation {
     const double ri = p_.radius[i], rj = p_.radius[j];
     return law_.coefficients(effective_mass(i, j), ri * rj / (ri + rj));
   }
+  // Per-pair data derived from the pair list: the law's coefficients and the first
+  // particle of each pair (the force loop walks the pairs without their rows).
   void refresh_coefficients() {
     coef_.resize(pairs_.pair_count());
+    owner_.resize(pairs_.pair_count());
     for (std::uint32_t i = 0; i + 1 < pairs_.row.size(); ++i)
-      for (std::uint32_t q = pairs_.row[i]; q < pairs_.row[i + 1]; ++q)
+      for (std::uint32_t q = pairs_.row[i]; q < pairs_.row[i + 1]; ++q) {
         coef_[q] = pair_coefficients(i, pairs_.partner[q]);
+        owner_[q] = i;
+      }
   }
 
   bool pair_kinematics(std::uint32_t i, std::uint32_t j, const Vec<D>& xj,
@@ -795,8 +802,8 @@ class Simulation {
   }
 
   void step_once() {
-    // One pass: drift, then (same particle, still in cache) the skin check and the reset
-    // of its force to its weight for the coming evaluation.
+    // The drift, then, for each particle, the skin check, the reset of its force to its
+    // weight for the coming evaluation, and the copy the force loop reads.
     auto* __restrict x = p_.x.data();
     auto* __restrict f = p_.f.data();
     auto* __restrict tq = p_.torque.data();
@@ -824,7 +831,7 @@ class Simulation {
         f[i] = (im[i] != 0.0 ? m[i] : 0.0) * g;
         tq[i] = DimTraits<D>::zero_spin();
         pk[i] = {x[i], rad[i]};
-        mo[i] = {v[i], w[i]};
+        mo[i] = {v[i], rad[i] * w[i]};
       });
     }
     if (past) rebuild();  // (it also stops on a non-finite position)
@@ -1230,28 +1237,28 @@ class Simulation {
   };
   // What a contact reads of a particle, in two records: where it is (x, r: all the
   // contact search reads, 32 bytes, two per cache line) and how it moves (v, w: read only
-  // for pairs in contact). Refreshed in the drift pass; the arrays of the ParticleSet stay
-  // the public state.
+  // for pairs in contact; the spin is kept as r w, the rim speed, which is what a contact
+  // adds up). Refreshed in the drift pass; the arrays of the ParticleSet stay the public
+  // state.
   struct alignas(32) Where {
     Vec<D> x;
     double r;
   };
   struct Motion {
     Vec<D> v;
-    Spin<D> w;
+    Spin<D> rw;  // radius x angular velocity
   };
   void pack_particles() {
     where_.resize(p_.size());
     motion_.resize(p_.size());
     for (std::size_t i = 0; i < p_.size(); ++i) {
       where_[i] = {p_.x[i], p_.radius[i]};
-      motion_[i] = {p_.v[i], p_.w[i]};
+      motion_[i] = {p_.v[i], p_.radius[i] * p_.w[i]};
     }
   }
 
   template <bool Periodic, bool Ledger, bool Sleep>
   void pair_forces(double dt) {
-    const std::size_t n = p_.size();
     const ImageShiftsT shifts(opt_.domain);
     // Ledger runs one lane at a time (it needs per-contact energies); same arithmetic.
     constexpr int W = Ledger ? 1 : lanes::k_width;
@@ -1268,55 +1275,82 @@ class Simulation {
     ContactSlot* __restrict slot = slots_.data();
     std::size_t nc = 0;
     const Where* __restrict pk = where_.data();
-    const std::uint32_t* __restrict row = pairs_.row.data();
+    const std::uint32_t* __restrict owner = owner_.data();
     const std::uint32_t* __restrict partner = pairs_.partner.data();
     const std::uint8_t* __restrict image = Periodic ? pairs_.image.data() : nullptr;
     // Hoisted: through state_ the compiler reloads its base pointer after every store
     // (10 % of this function's samples in 3D).
     State* __restrict history = k_has_state ? state_.data() : nullptr;
-    for (std::uint32_t i = 0; i < n; ++i) {
-      const Vec<D> xi = pk[i].x;
-      const double ri = pk[i].r;
-      for (std::uint32_t q = row[i]; q < row[i + 1]; ++q) {
-        const std::uint32_t j = partner[q];
-        Vec<D> dx = xi - pk[j].x;
-        if constexpr (Periodic) dx -= shifts.shift[image[q]];
-        const double rs = ri + pk[j].r;
-        const bool touching = dx.squaredNorm() < rs * rs;
-        if (Sleep && touching) {
-          // Two still particles (asleep or fixed): reuse the force they had.
-          if (still(i) && still(j) && frozen_ok_[q]) {
-            p_.f[i] += frozen_f_[q];
-            p_.f[j] -= frozen_f_[q];
-            if constexpr (Law::frictional) {
-              p_.torque[i] -= pk[i].r * frozen_t_[q];
-              p_.torque[j] -= pk[j].r * frozen_t_[q];
-            }
-            if (frozen_slots_.size() <= frozen_used_) frozen_slots_.resize(frozen_used_ + 1024);
-            frozen_slots_[frozen_used_++] = {i, j, q};
-            continue;
+    // What a candidate pair q = (i, j) does once its contact test is known.
+    auto sort_out = [&](std::uint32_t i, std::uint32_t j, std::uint32_t q, bool touching) GRAINLINE_INLINE_LAMBDA {
+      if (Sleep && touching) {
+        // Two still particles (asleep or fixed): reuse the force they had.
+        if (still(i) && still(j) && frozen_ok_[q]) {
+          p_.f[i] += frozen_f_[q];
+          p_.f[j] -= frozen_f_[q];
+          if constexpr (Law::frictional) {
+            p_.torque[i] -= pk[i].r * frozen_t_[q];
+            p_.torque[j] -= pk[j].r * frozen_t_[q];
           }
-          frozen_ok_[q] = 0;
+          if (frozen_slots_.size() <= frozen_used_) frozen_slots_.resize(frozen_used_ + 1024);
+          frozen_slots_[frozen_used_++] = {i, j, q};
+          return;
         }
-        // Measured on the benchmark scenes (docs/performance.md): branch-free pays in 3D
-        // (the branch: -18 %), the branch pays in 2D (branch-free: -33 %).
-        if constexpr (Ledger || D == 2) {
-          if (touching) slot[nc++] = {i, j, q};
-          else if constexpr (k_has_state) {
-            // (Booked only with the ledger on: a running sum in memory is a chain of
-            // store-to-load waits through every pair out of contact.)
-            if constexpr (Ledger) ledger_.tangential += law_.template released_energy<D>(history[q]);
-            history[q] = State{};
-          }
-        } else {
-          // Branch-free: always write the slot, count it only when touching; a pair out of
-          // contact has its history multiplied by 0, i.e. reset (as LAMMPS does on
-          // separation).
-          slot[nc] = {i, j, q};
-          nc += touching;
-          if constexpr (k_has_state) history[q].xi *= static_cast<double>(touching);
-        }
+        frozen_ok_[q] = 0;
       }
+      // Measured on the benchmark scenes (docs/performance.md): branch-free pays in 3D
+      // (the branch: -18 %), the branch pays in 2D (branch-free: -33 %).
+      if constexpr (Ledger || D == 2) {
+        if (touching) slot[nc++] = {i, j, q};
+        else if constexpr (k_has_state) {
+          // (Booked only with the ledger on: a running sum in memory is a chain of
+          // store-to-load waits through every pair out of contact.)
+          if constexpr (Ledger) ledger_.tangential += law_.template released_energy<D>(history[q]);
+          history[q] = State{};
+        }
+      } else {
+        // Branch-free: always write the slot, count it only when touching; a pair out of
+        // contact has its history multiplied by 0, i.e. reset (as LAMMPS does on
+        // separation).
+        slot[nc] = {i, j, q};
+        nc += touching;
+        if constexpr (k_has_state) history[q].xi *= static_cast<double>(touching);
+      }
+    };
+    // The candidates in pair order (i.e. by i, then j): four at a time where the compiler
+    // has vector extensions, the rest one by one, the same test either way.
+    const std::uint32_t nq = static_cast<std::uint32_t>(pairs_.pair_count());
+    std::uint32_t q = 0;
+#if GRAINLINE_HAS_TOUCH4
+    {
+      using neighbor::Rec4;
+      static_assert(sizeof(Where) == sizeof(Rec4) && offsetof(Where, r) == D * sizeof(double));
+      Rec4 shift4[ImageShiftsT::count] = {};
+      if constexpr (Periodic)
+        for (int c = 0; c < ImageShiftsT::count; ++c)
+          for (int a = 0; a < D; ++a) shift4[c][a] = shifts.shift[c][a];
+      Rec4 sign;
+      neighbor::radius_sign<D>(sign);
+      for (; q + 4 <= nq; q += 4) {
+        Rec4 d[4];
+        for (int k = 0; k < 4; ++k) {
+          Rec4 a, b;
+          neighbor::load_rec4(a, &pk[owner[q + k]]);
+          neighbor::load_rec4(b, &pk[partner[q + k]]);
+          d[k] = a * sign - b;
+          if constexpr (Periodic) d[k] -= shift4[image[q + k]];
+        }
+        const unsigned m = neighbor::touching4<D>(d);
+        for (std::uint32_t k = 0; k < 4; ++k) sort_out(owner[q + k], partner[q + k], q + k, (m >> k) & 1u);
+      }
+    }
+#endif
+    for (; q < nq; ++q) {
+      const std::uint32_t i = owner[q], j = partner[q];
+      Vec<D> dx = pk[i].x - pk[j].x;
+      if constexpr (Periodic) dx -= shifts.shift[image[q]];
+      const double rs = pk[i].r + pk[j].r;
+      sort_out(i, j, q, dx.squaredNorm() < rs * rs);
     }
     if (nc)
       for (int l = 0; l < W; ++l) slot[nc + l] = slot[nc - 1];
@@ -1325,8 +1359,11 @@ class Simulation {
     if (threads() == 1 || Ledger) {
       // One thread: each batch adds its forces right away, in contact order, which is the
       // order of pass 3, so the bits are the same either way.
-      for (std::size_t b = 0; b < nc; b += W)
-        evaluate_batch<T, W, Periodic, Ledger, Sleep, true>(b, std::min<std::size_t>(W, nc - b), shifts, dt);
+      // Full batches with the lane count known at compile time (the write-back loops
+      // unroll without a test per lane), then the short last one.
+      std::size_t b = 0;
+      for (; b + W <= nc; b += W) evaluate_batch<T, W, Periodic, Ledger, Sleep, true, true>(b, W, shifts, dt);
+      if (b < nc) evaluate_batch<T, W, Periodic, Ledger, Sleep, true, false>(b, nc - b, shifts, dt);
       return;
     }
     out_f_.resize(nc);
@@ -1338,7 +1375,7 @@ class Simulation {
 #endif
     for (std::int64_t bb = 0; bb < nb; ++bb) {
       const std::size_t b = static_cast<std::size_t>(bb) * W;
-      evaluate_batch<T, W, Periodic, Ledger, Sleep, false>(b, std::min<std::size_t>(W, nc - b), shifts, dt);
+      evaluate_batch<T, W, Periodic, Ledger, Sleep, false, false>(b, std::min<std::size_t>(W, nc - b), shifts, dt);
     }
     auto* __restrict f = p_.f.data();
     auto* __restrict tq = p_.torque.data();
@@ -1357,8 +1394,9 @@ class Simulation {
 
   // Contacts b .. b+count-1 of slots_ in the lanes of T (count <= W; missing lanes read
   // the padding copies of the last contact and are not written back).
-  template <class T, int W, bool Periodic, bool Ledger, bool Sleep, bool Accumulate>
-  GRAINLINE_INLINE void evaluate_batch(std::size_t b, std::size_t count, const ImageShiftsT& shifts, double dt) {
+  template <class T, int W, bool Periodic, bool Ledger, bool Sleep, bool Accumulate, bool Full>
+  GRAINLINE_INLINE void evaluate_batch(std::size_t b, std::size_t count_, const ImageShiftsT& shifts, double dt) {
+    const std::size_t count = Full ? W : count_;
     constexpr int S = contact::LaneContact<T, D>::spin_dim;
     alignas(64) double dx[D][W], vr[D][W], wr[S][W], ra[W], rb[W], cn[W], ct[W], re[W], xi[D][W];
     const ContactSlot* __restrict slots = slots_.data();
@@ -1381,9 +1419,9 @@ class Simulation {
         dx[a][l] = d[a];
         vr[a][l] = vv[a];
       }
-      if constexpr (D == 2) wr[0][l] = ri * mi.w + rj * mj.w;
+      if constexpr (D == 2) wr[0][l] = mi.rw + mj.rw;
       else {
-        const Vec3 ws = ri * mi.w + rj * mj.w;
+        const Vec3 ws = mi.rw + mj.rw;
         for (int a = 0; a < 3; ++a) wr[a][l] = ws[a];
       }
       ra[l] = ri;
@@ -1580,6 +1618,7 @@ class Simulation {
   std::vector<State> state_;
   std::vector<Coefficients> coef_;  // per pair, refreshed with the list
   std::vector<ContactSlot> slots_;  // contacts of the current force evaluation
+  std::vector<std::uint32_t> owner_;  // first particle i of each candidate pair q
   std::vector<Where> where_;        // x, r of every particle for the force loop
   std::vector<Motion> motion_;      // v, w of every particle for the force loop
   std::vector<Vec<D>> out_f_;       // force on i of each contact
