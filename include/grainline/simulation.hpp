@@ -12,7 +12,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -36,7 +35,6 @@
 #include "grainline/io/binary.hpp"
 #include "grainline/neighbor/cell_list.hpp"
 #include "grainline/neighbor/kdtree_search.hpp"
-#include "grainline/neighbor/touch_test.hpp"
 #include "grainline/particles/particle_set.hpp"
 
 namespace grainline {
@@ -1056,7 +1054,7 @@ class Simulation {
   // wakes; the others keep zero force (and zero velocity), i.e. they stay where they are.
   void hold_sleepers() {
     for (std::size_t k = 0; k < slot_count_; ++k) {
-      const auto& sl = slots_[k];
+      const ContactSlot sl = pair_at(slots_[k]);
       if (asleep_[sl.i] && moving_[sl.j]) wake(sl.i);
       if (asleep_[sl.j] && moving_[sl.i]) wake(sl.j);
     }
@@ -1104,7 +1102,7 @@ class Simulation {
         if (asleep_[sl.j]) wake(sl.j);
       }
     };
-    for (std::size_t k = 0; k < slot_count_; ++k) visit(slots_[k]);
+    for (std::size_t k = 0; k < slot_count_; ++k) visit(pair_at(slots_[k]));
     for (std::size_t k = 0; k < frozen_used_; ++k) visit(frozen_slots_[k]);
     const auto needed = static_cast<std::uint32_t>(std::ceil(opt_.sleep.quiet_time / dt_));
     const double g = opt_.gravity.norm();
@@ -1235,6 +1233,7 @@ class Simulation {
   struct ContactSlot {
     std::uint32_t i, j, q;
   };
+  ContactSlot pair_at(std::uint32_t q) const { return {owner_[q], pairs_.partner[q], q}; }
   // What a contact reads of a particle, in two records: where it is (x, r: all the
   // contact search reads, 32 bytes, two per cache line) and how it moves (v, w: read only
   // for pairs in contact; the spin is kept as r w, the rim speed, which is what a contact
@@ -1272,10 +1271,9 @@ class Simulation {
       if constexpr (Law::frictional) frozen_t_.resize(pairs_.pair_count());
       frozen_ok_.resize(pairs_.pair_count(), 0);
     }
-    ContactSlot* __restrict slot = slots_.data();
+    std::uint32_t* __restrict slot = slots_.data();
     std::size_t nc = 0;
     const Where* __restrict pk = where_.data();
-    const std::uint32_t* __restrict owner = owner_.data();
     const std::uint32_t* __restrict partner = pairs_.partner.data();
     const std::uint8_t* __restrict image = Periodic ? pairs_.image.data() : nullptr;
     // Hoisted: through state_ the compiler reloads its base pointer after every store
@@ -1301,7 +1299,7 @@ class Simulation {
       // Measured on the benchmark scenes (docs/performance.md): branch-free pays in 3D
       // (the branch: -18 %), the branch pays in 2D (branch-free: -33 %).
       if constexpr (Ledger || D == 2) {
-        if (touching) slot[nc++] = {i, j, q};
+        if (touching) slot[nc++] = q;
         else if constexpr (k_has_state) {
           // (Booked only with the ledger on: a running sum in memory is a chain of
           // store-to-load waits through every pair out of contact.)
@@ -1312,45 +1310,25 @@ class Simulation {
         // Branch-free: always write the slot, count it only when touching; a pair out of
         // contact has its history multiplied by 0, i.e. reset (as LAMMPS does on
         // separation).
-        slot[nc] = {i, j, q};
+        slot[nc] = q;
         nc += touching;
         if constexpr (k_has_state) history[q].xi *= static_cast<double>(touching);
       }
     };
-    // The candidates in pair order (i.e. by i, then j): four at a time where the compiler
-    // has vector extensions, the rest one by one, the same test either way.
-    const std::uint32_t nq = static_cast<std::uint32_t>(pairs_.pair_count());
-    std::uint32_t q = 0;
-#if GRAINLINE_HAS_TOUCH4
-    {
-      using neighbor::Rec4;
-      static_assert(sizeof(Where) == sizeof(Rec4) && offsetof(Where, r) == D * sizeof(double));
-      Rec4 shift4[ImageShiftsT::count] = {};
-      if constexpr (Periodic)
-        for (int c = 0; c < ImageShiftsT::count; ++c)
-          for (int a = 0; a < D; ++a) shift4[c][a] = shifts.shift[c][a];
-      Rec4 sign;
-      neighbor::radius_sign<D>(sign);
-      for (; q + 4 <= nq; q += 4) {
-        Rec4 d[4];
-        for (int k = 0; k < 4; ++k) {
-          Rec4 a, b;
-          neighbor::load_rec4(a, &pk[owner[q + k]]);
-          neighbor::load_rec4(b, &pk[partner[q + k]]);
-          d[k] = a * sign - b;
-          if constexpr (Periodic) d[k] -= shift4[image[q + k]];
-        }
-        const unsigned m = neighbor::touching4<D>(d);
-        for (std::uint32_t k = 0; k < 4; ++k) sort_out(owner[q + k], partner[q + k], q + k, (m >> k) & 1u);
+    // The candidates in pair order (i.e. by i, then j). (Testing them four at a time on
+    // transposed records cut the instructions by 10 % but not the time: measured, dropped.)
+    const std::uint32_t* __restrict row = pairs_.row.data();
+    const std::uint32_t n = static_cast<std::uint32_t>(p_.size());
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const Vec<D> xi = pk[i].x;
+      const double ri = pk[i].r;
+      for (std::uint32_t q = row[i]; q < row[i + 1]; ++q) {
+        const std::uint32_t j = partner[q];
+        Vec<D> dx = xi - pk[j].x;
+        if constexpr (Periodic) dx -= shifts.shift[image[q]];
+        const double rs = ri + pk[j].r;
+        sort_out(i, j, q, dx.squaredNorm() < rs * rs);
       }
-    }
-#endif
-    for (; q < nq; ++q) {
-      const std::uint32_t i = owner[q], j = partner[q];
-      Vec<D> dx = pk[i].x - pk[j].x;
-      if constexpr (Periodic) dx -= shifts.shift[image[q]];
-      const double rs = pk[i].r + pk[j].r;
-      sort_out(i, j, q, dx.squaredNorm() < rs * rs);
     }
     if (nc)
       for (int l = 0; l < W; ++l) slot[nc + l] = slot[nc - 1];
@@ -1381,7 +1359,7 @@ class Simulation {
     auto* __restrict tq = p_.torque.data();
     const double frac = opt_.max_overlap_fraction;
     for (std::size_t k = 0; k < nc; ++k) {
-      const auto& sl = slots_[k];
+      const ContactSlot sl = pair_at(slots_[k]);
       f[sl.i] += out_f_[k];
       f[sl.j] -= out_f_[k];
       if constexpr (Law::frictional) {
@@ -1399,14 +1377,16 @@ class Simulation {
     const std::size_t count = Full ? W : count_;
     constexpr int S = contact::LaneContact<T, D>::spin_dim;
     alignas(64) double dx[D][W], vr[D][W], wr[S][W], ra[W], rb[W], cn[W], ct[W], re[W], xi[D][W];
-    const ContactSlot* __restrict slots = slots_.data();
+    const std::uint32_t* __restrict slots = slots_.data();
+    const std::uint32_t* __restrict owner = owner_.data();
+    const std::uint32_t* __restrict partner = pairs_.partner.data();
     const Where* __restrict pk = where_.data();
     const Motion* __restrict mo = motion_.data();
     const Coefficients* __restrict coef = coef_.data();
     State* __restrict state = k_has_state ? state_.data() : nullptr;
     const std::uint8_t* __restrict image = Periodic ? pairs_.image.data() : nullptr;
     for (int l = 0; l < W; ++l) {
-      const auto& sl = slots[b + l];
+      const ContactSlot sl{owner[slots[b + l]], partner[slots[b + l]], slots[b + l]};
       const Where& pi = pk[sl.i];
       const Where& pj = pk[sl.j];
       const Motion& mi = mo[sl.i];
@@ -1499,7 +1479,7 @@ class Simulation {
     Vec<D>* __restrict fp = p_.f.data();
     Spin<D>* __restrict tp = p_.torque.data();
     for (std::size_t l = 0; l < count; ++l) {
-      const auto& sl = slots[b + l];
+      const ContactSlot sl{owner[slots[b + l]], partner[slots[b + l]], slots[b + l]};
       Vec<D> fv;
       for (int a = 0; a < D; ++a) fv[a] = fo[a][l];
       Spin<D> tvi, tvj;
@@ -1617,7 +1597,10 @@ class Simulation {
   neighbor::PairRows pairs_;
   std::vector<State> state_;
   std::vector<Coefficients> coef_;  // per pair, refreshed with the list
-  std::vector<ContactSlot> slots_;  // contacts of the current force evaluation
+  // Pair index q of each contact of the current force evaluation (one word per contact:
+  // its i and j are owner_[q] and the partner list's q-th entry; writing the three of them
+  // cost 9 instructions a candidate in 3D).
+  std::vector<std::uint32_t> slots_;
   std::vector<std::uint32_t> owner_;  // first particle i of each candidate pair q
   std::vector<Where> where_;        // x, r of every particle for the force loop
   std::vector<Motion> motion_;      // v, w of every particle for the force loop
