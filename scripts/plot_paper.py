@@ -31,7 +31,8 @@ except ModuleNotFoundError as e:
              f"Run it with Debian's /usr/bin/python3 (apt-get install python3-matplotlib).")
 
 DP = 0.01  # d_p in m: the unit of every axis
-PILES = [("pile2d_narrow", "2D narrow source, polydisperse"), ("pile2d_rained", "2D rained"),
+PILES = [("pile2d_narrow", "2D narrow source, polydisperse"),
+         ("pile2d_narrow_b", "2D narrow source (b), 10 x 10 d_p at 45 d_p"), ("pile2d_rained", "2D rained"),
          ("pile2d_mono", "2D narrow source, monodisperse"), ("pile3d_narrow", "3D narrow source (r, z)"),
          ("pile3d_rained", "3D rained (r, z)")]
 SILOS = [("silo2d_rough", "rough frictional"), ("silo2d_smooth", "smooth frictional"),
@@ -326,7 +327,7 @@ def evolution(out, printed):
 
 
 PAPER_PILES = {  # Supp. Table 1: H_P, R_P (d_p), phi_r (deg)
-    "pile2d_narrow": (42, 144.5, 16.20), "pile2d_rained": (42, 125, 18.57), "pile3d_narrow": (34, 94, 19.89),
+    "pile2d_narrow": (42, 144.5, 16.20), "pile2d_narrow_b": (45, 143, 17.47), "pile2d_rained": (42, 125, 18.57), "pile3d_narrow": (34, 94, 19.89),
     "pile3d_rained": (28, 90, 17.28)}
 
 

@@ -17,6 +17,7 @@
 // ~5000 grains), 16 per case (the paper: 600). On a 2-core machine fig2 + fig3 take about
 // an hour together. The paper's sizes: --particles 6000 --realizations 1000, and
 // --silo-width 20 --silo-realizations 600.
+#include <algorithm>
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -53,7 +54,8 @@ void add_common(CLI::App* c, Knobs& k) {
   c->add_flag("--force", k.force, "pour again even if the case's folder holds an ensemble of the same size");
   c->add_option("--case", k.only,
                 "run only this case (repeatable): pile2d_narrow, pile2d_rained, pile2d_mono, pile3d_narrow, "
-                "pile3d_rained, silo2d_rough, silo2d_smooth, silo2d_frictionless, silo3d_rough");
+                "pile3d_rained, silo2d_rough, silo2d_smooth, silo2d_frictionless, silo3d_rough; also "
+                "pile2d_narrow_b (narrow source (b), only when named)");
 }
 // The dips, fits and error bars are over realizations: one is refused before pouring,
 // not after (a 6000-grain 3D pile of one realization used to fail only at the analysis).
@@ -93,6 +95,13 @@ void run_piles(const Knobs& k, const PileKnobs& p, bool narrow_only = false) {
   a.source = deposition::PileSource::narrow_a;
   const Knobs k2 = with(k, p.realizations);
   paper::run_pile_case<2>({"pile2d_narrow", a, 2}, k2);
+  // Narrow source (b) (Supp. Note 2, 1.1.1b: a 10 x 10 d_p region at 45 d_p, area fraction
+  // 0.4, less impact): only when asked for by name, it is not one of the figures' cases.
+  if (std::find(k.only.begin(), k.only.end(), "pile2d_narrow_b") != k.only.end()) {
+    deposition::PileConfig b = a;
+    b.source = deposition::PileSource::narrow_b;
+    paper::run_pile_case<2>({"pile2d_narrow_b", b, 2}, k2);
+  }
   if (narrow_only) return;
   deposition::PileConfig rained = a;
   rained.source = deposition::PileSource::rained;
