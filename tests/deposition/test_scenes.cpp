@@ -2,6 +2,7 @@
 // shapes; silo walls carry the tangential forces their kind implies.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "grainline/analysis/pile_metrics.hpp"
@@ -42,6 +43,43 @@ TEST_CASE("2D narrow-source (b) pile (400 particles): settles, conserves mass, a
   CHECK(s.core_packing < 0.95);
   CHECK(s.coordination > 2.5);
   CHECK(s.coordination < 4.5);
+}
+
+TEST_CASE("2D narrow source (b): 300 batches at area fraction 0.4, each after the last has just left, all insert") {
+  // 0.4 is close to the random-insertion limit in the 10 x 10 d_p box, and a batch that has
+  // just left (every grain's lowest point below the region) still pokes into its lower
+  // strip. A 3000-grain ensemble of 8 piles (~480 batches) once failed with a batch
+  // jammed at 0.87 of the target while short batches were accepted only from 0.9. Here each
+  // scene gets the previous batch (from another seed) translated down until it has just
+  // left, then inserts one batch. Measured: 9 of 300 short, the lowest at 0.94 of the
+  // target; the failing batch was a rarer tail, so this checks the mechanism (short
+  // batches happen, none stops below the accepted share), not that one draw.
+  std::uint64_t short_batches = 0;
+  double lowest = 1;
+  for (std::uint64_t k = 0; k < 300; ++k) {
+    PileConfig c;
+    c.particles = 3000;
+    c.source = PileSource::narrow_b;
+    c.seed = 1000 + k;
+    auto prev = make_pile_2d(c);
+    prev.inserter.insert_batch(prev.sim);
+    const double bottom = prev.inserter.config().region.bottom();
+    const auto& pp = prev.sim.particles();
+    double top = -1e300;
+    for (std::size_t i = 0; i < pp.size(); ++i)
+      if (!pp.is_fixed(i)) top = std::max(top, pp.x[i].y() - pp.radius[i]);
+    const double drop = top - bottom + 1e-9 * c.d;
+    c.seed = 5000 + k;
+    auto dep = make_pile_2d(c);
+    for (std::size_t i = 0; i < pp.size(); ++i)
+      if (!pp.is_fixed(i)) dep.sim.add_particle(Vec2(pp.x[i].x(), pp.x[i].y() - drop), pp.radius[i]);
+    REQUIRE_NOTHROW(dep.inserter.insert_batch(dep.sim));
+    short_batches += dep.inserter.short_batches();
+    lowest = std::min(lowest, dep.inserter.last_fraction() / 0.4);
+  }
+  MESSAGE(short_batches, " of 300 batches short; the lowest reached ", lowest, " of the target");
+  // Accepted short from 0.8 of the target: none may have stopped below that.
+  CHECK(lowest >= 0.8);
 }
 
 TEST_CASE("2D silo: the fill height matches N, the width and a packing fraction of 0.82 +- 10 %") {

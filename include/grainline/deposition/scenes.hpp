@@ -131,6 +131,11 @@ Deposit<2, BoxRegion<2>, Law, Stepper> make_pile_2d(const PileConfig& c) {
   ic.region = region;
   ic.sizes = c.sizes;
   ic.fraction = fraction;
+  // 0.4 in a 10 x 10 d_p box is close to what random insertion can reach there (the
+  // jamming limit of random disks is ~0.55 in the plane, and the box's edges keep the
+  // centres out of ~19 % of it): batches jam at 0.87-1 of the target (one in ~500 below
+  // 0.9 in 3000-grain piles), and are poured short, as LAMMPS fix pour does.
+  if (c.source == PileSource::narrow_b) ic.accept_short_batch = 0.8;
   ic.total = c.particles;
   Deposit<2, BoxRegion<2>, Law, Stepper> dep{detail::make_sim<2, Law, Stepper>(c, dom),
                                             BatchInserter<2, BoxRegion<2>>(ic), 0.5 * d, d,
