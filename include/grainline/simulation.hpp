@@ -1279,44 +1279,8 @@ class Simulation {
     // Hoisted: through state_ the compiler reloads its base pointer after every store
     // (10 % of this function's samples in 3D).
     State* __restrict history = k_has_state ? state_.data() : nullptr;
-    // What a candidate pair q = (i, j) does once its contact test is known.
-    auto sort_out = [&](std::uint32_t i, std::uint32_t j, std::uint32_t q, bool touching) GRAINLINE_INLINE_LAMBDA {
-      if (Sleep && touching) {
-        // Two still particles (asleep or fixed): reuse the force they had.
-        if (still(i) && still(j) && frozen_ok_[q]) {
-          p_.f[i] += frozen_f_[q];
-          p_.f[j] -= frozen_f_[q];
-          if constexpr (Law::frictional) {
-            p_.torque[i] -= pk[i].r * frozen_t_[q];
-            p_.torque[j] -= pk[j].r * frozen_t_[q];
-          }
-          if (frozen_slots_.size() <= frozen_used_) frozen_slots_.resize(frozen_used_ + 1024);
-          frozen_slots_[frozen_used_++] = {i, j, q};
-          return;
-        }
-        frozen_ok_[q] = 0;
-      }
-      // Measured on the benchmark scenes (docs/performance.md): branch-free pays in 3D
-      // (the branch: -18 %), the branch pays in 2D (branch-free: -33 %).
-      if constexpr (Ledger || D == 2) {
-        if (touching) slot[nc++] = q;
-        else if constexpr (k_has_state) {
-          // (Booked only with the ledger on: a running sum in memory is a chain of
-          // store-to-load waits through every pair out of contact.)
-          if constexpr (Ledger) ledger_.tangential += law_.template released_energy<D>(history[q]);
-          history[q] = State{};
-        }
-      } else {
-        // Branch-free: always write the slot, count it only when touching; a pair out of
-        // contact has its history multiplied by 0, i.e. reset (as LAMMPS does on
-        // separation).
-        slot[nc] = q;
-        nc += touching;
-        if constexpr (k_has_state) history[q].xi *= static_cast<double>(touching);
-      }
-    };
-    // The candidates in pair order (i.e. by i, then j). (Testing them four at a time on
-    // transposed records cut the instructions by 10 % but not the time: measured, dropped.)
+    // (Testing the candidates four at a time on transposed records cut the instructions by
+    // 10 % but not the time: measured, dropped.)
     const std::uint32_t* __restrict row = pairs_.row.data();
     const std::uint32_t n = static_cast<std::uint32_t>(p_.size());
     for (std::uint32_t i = 0; i < n; ++i) {
@@ -1327,7 +1291,40 @@ class Simulation {
         Vec<D> dx = xi - pk[j].x;
         if constexpr (Periodic) dx -= shifts.shift[image[q]];
         const double rs = ri + pk[j].r;
-        sort_out(i, j, q, dx.squaredNorm() < rs * rs);
+        const bool touching = dx.squaredNorm() < rs * rs;
+        if (Sleep && touching) {
+          // Two still particles (asleep or fixed): reuse the force they had.
+          if (still(i) && still(j) && frozen_ok_[q]) {
+            p_.f[i] += frozen_f_[q];
+            p_.f[j] -= frozen_f_[q];
+            if constexpr (Law::frictional) {
+              p_.torque[i] -= pk[i].r * frozen_t_[q];
+              p_.torque[j] -= pk[j].r * frozen_t_[q];
+            }
+            if (frozen_slots_.size() <= frozen_used_) frozen_slots_.resize(frozen_used_ + 1024);
+            frozen_slots_[frozen_used_++] = {i, j, q};
+            continue;
+          }
+          frozen_ok_[q] = 0;
+        }
+        // Measured on the benchmark scenes (docs/performance.md): branch-free pays in 3D
+        // (the branch: -18 %), the branch pays in 2D (branch-free: -33 %).
+        if constexpr (Ledger || D == 2) {
+          if (touching) slot[nc++] = q;
+          else if constexpr (k_has_state) {
+            // (Booked only with the ledger on: a running sum in memory is a chain of
+            // store-to-load waits through every pair out of contact.)
+            if constexpr (Ledger) ledger_.tangential += law_.template released_energy<D>(history[q]);
+            history[q] = State{};
+          }
+        } else {
+          // Branch-free: always write the slot, count it only when touching; a pair out of
+          // contact has its history multiplied by 0, i.e. reset (as LAMMPS does on
+          // separation).
+          slot[nc] = q;
+          nc += touching;
+          if constexpr (k_has_state) history[q].xi *= static_cast<double>(touching);
+        }
       }
     }
     if (nc)

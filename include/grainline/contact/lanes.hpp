@@ -10,10 +10,8 @@
 // lanes in registers; GCC's heuristics otherwise leave a call per batch.
 #if defined(__GNUC__)
 #define GRAINLINE_INLINE inline __attribute__((always_inline))
-#define GRAINLINE_INLINE_LAMBDA __attribute__((always_inline))
 #else
 #define GRAINLINE_INLINE inline
-#define GRAINLINE_INLINE_LAMBDA
 #endif
 
 namespace grainline::lanes {
