@@ -97,7 +97,7 @@ void run_piles(const Knobs& k, const PileKnobs& p, bool narrow_only = false) {
   paper::run_pile_case<2>({"pile2d_narrow", a, 2}, k2);
   // Narrow source (b) (Supp. Note 2, 1.1.1b: a 10 x 10 d_p region at 45 d_p, area fraction
   // 0.4, less impact): only when asked for by name, it is not one of the figures' cases.
-  if (std::find(k.only.begin(), k.only.end(), "pile2d_narrow_b") != k.only.end()) {
+  if (k.named("pile2d_narrow_b")) {
     deposition::PileConfig b = a;
     b.source = deposition::PileSource::narrow_b;
     paper::run_pile_case<2>({"pile2d_narrow_b", b, 2}, k2);

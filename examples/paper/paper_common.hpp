@@ -34,9 +34,10 @@ struct Knobs {
   std::string out = "out/paper";
   bool force = false;            // pour again even if the case's CSV exist
   std::vector<std::string> only; // run only these cases (empty: all of the subcommand's)
-  bool wanted(const std::string& name) const {
-    return only.empty() || std::find(only.begin(), only.end(), name) != only.end();
-  }
+  /// Named by --case.
+  bool named(const std::string& name) const { return std::find(only.begin(), only.end(), name) != only.end(); }
+  /// Named, or no case named at all.
+  bool wanted(const std::string& name) const { return only.empty() || named(name); }
 };
 
 /// One summary.csv: ordered (quantity, value) rows.
