@@ -9,9 +9,13 @@ option(GRAINLINE_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
 option(GRAINLINE_BUILD_EXAMPLES "Build the examples" ${PROJECT_IS_TOP_LEVEL})
 option(GRAINLINE_BUILD_BENCHMARKS "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
 # Instruction set for our own tests, examples and benchmarks (consumers choose their own
-# flags): empty = the compiler's default (x86-64: SSE2, 2 doubles per SIMD lane);
-# x86-64-v3 = AVX2, 4 lanes, any x86 CPU since about 2015; native = this machine.
-set(GRAINLINE_ARCH "" CACHE STRING "-march= for tests, examples and benchmarks (e.g. x86-64-v3, native; empty: compiler default)")
+# flags): auto (the default) = x86-64-v3 when the machine that builds runs it, else the
+# compiler's default; empty = the compiler's default (x86-64: SSE2, 2 doubles per SIMD
+# lane); x86-64-v3 = AVX2, 4 lanes, any x86 CPU since about 2015; native = this machine.
+# Every choice gives the same bits (see below), so this only changes the speed: 10-20 %
+# on the benchmark scenes (docs/performance.md). Build with -DGRAINLINE_ARCH= for
+# binaries that must run on any x86-64.
+set(GRAINLINE_ARCH "auto" CACHE STRING "-march= for tests, examples and benchmarks (auto, x86-64-v3, native; empty: compiler default)")
 
 if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   # Physics runs are hopeless unoptimised: Release is the default for everything here.
@@ -42,11 +46,36 @@ endif()
 # Warnings for our own targets (not imposed on consumers).
 add_library(grainline_warnings INTERFACE)
 target_compile_options(grainline_warnings INTERFACE -Wall -Wextra -Wpedantic)
-if(GRAINLINE_ARCH)
+set(_grainline_march "${GRAINLINE_ARCH}")
+if(GRAINLINE_ARCH STREQUAL "auto")
+  set(_grainline_march "")
+  if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang"
+     AND NOT CMAKE_CROSSCOMPILING)
+    include(CheckCXXSourceRuns)
+    set(CMAKE_REQUIRED_FLAGS "-march=x86-64-v3")
+    check_cxx_source_runs([=[
+      int main() {
+        __builtin_cpu_init();
+        return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
+               __builtin_cpu_supports("bmi2") ? 0 : 1;
+      }]=] GRAINLINE_HOST_RUNS_X86_64_V3)
+    unset(CMAKE_REQUIRED_FLAGS)
+    if(GRAINLINE_HOST_RUNS_X86_64_V3)
+      set(_grainline_march x86-64-v3)
+    endif()
+  endif()
+  if(_grainline_march)
+    message(STATUS "grainline: tests, examples and benchmarks built for ${_grainline_march} "
+                   "(GRAINLINE_ARCH=auto; -DGRAINLINE_ARCH= for any x86-64)")
+  else()
+    message(STATUS "grainline: tests, examples and benchmarks built for the compiler's default instruction set")
+  endif()
+endif()
+if(_grainline_march)
   # No fused multiply-add: with FMA contraction the scalar (wall) and SIMD (pair) paths of
   # the one contact kernel would round differently, and the results would depend on the
   # instruction set. Without it, every -march gives the same bits as the default build.
-  target_compile_options(grainline_warnings INTERFACE -march=${GRAINLINE_ARCH} -ffp-contract=off)
+  target_compile_options(grainline_warnings INTERFACE -march=${_grainline_march} -ffp-contract=off)
 endif()
 
 include(CMakePackageConfigHelpers)
