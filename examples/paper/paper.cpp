@@ -37,6 +37,7 @@ struct PileKnobs {
   bool three_d = false;
   std::uint64_t particles_3d = 4000;
   std::size_t realizations_3d = 4;
+  double source_bottom = 0;  // d_p; 0: each protocol's
 };
 struct SiloKnobs {
   double width = 10;
@@ -66,6 +67,11 @@ const CLI::Validator k_ensemble =
 void add_pile(CLI::App* c, PileKnobs& p, bool with_3d) {
   c->add_option("--particles", p.particles, "grains per 2D pile (paper: ~6000)")->capture_default_str();
   c->add_option("--realizations", p.realizations, "2D piles per case (paper: 1000)")->check(k_ensemble)->capture_default_str();
+  c->add_option("--source-bottom", p.source_bottom,
+                "2D piles: lower edge of the pouring region, d_p above the base (0: the protocol's, 60 for "
+                "narrow source (a) and rained, 45 for (b)); the case's folder gets _bottom<H>")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   if (!with_3d) return;
   c->add_flag("--3d", p.three_d, "also pour small 3D piles (narrow source, rained)");
   c->add_option("--particles-3d", p.particles_3d, "grains per 3D pile (paper: ~350 000)")->capture_default_str();
@@ -93,6 +99,7 @@ void run_piles(const Knobs& k, const PileKnobs& p, bool narrow_only = false) {
   deposition::PileConfig a;
   a.particles = p.particles;
   a.source = deposition::PileSource::narrow_a;
+  a.source_bottom = p.source_bottom;
   const Knobs k2 = with(k, p.realizations);
   paper::run_pile_case<2>({"pile2d_narrow", a, 2}, k2);
   // Narrow source (b) (Supp. Note 2, 1.1.1b: a 10 x 10 d_p region at 45 d_p, area fraction
@@ -112,6 +119,7 @@ void run_piles(const Knobs& k, const PileKnobs& p, bool narrow_only = false) {
   if (!p.three_d) return;
   deposition::PileConfig a3 = a;
   a3.particles = p.particles_3d;
+  a3.source_bottom = 0;  // a 2D knob
   const Knobs k3 = with(k, p.realizations_3d);
   paper::run_pile_case<3>({"pile3d_narrow", a3, 3}, k3);
   deposition::PileConfig r3 = a3;

@@ -74,11 +74,14 @@ class Summary {
 
 /// True if `dir` holds the results of a case of this size (the same grains per
 /// realization and ensemble size), so it need not be poured again.
-inline bool cached(const std::string& dir, std::uint64_t particles, std::size_t realizations) {
+inline bool cached(const std::string& dir, std::uint64_t particles, std::size_t realizations, std::uint64_t seed) {
   const std::string p = dir + "/summary.csv";
   if (!std::filesystem::exists(p)) return false;
   auto m = Summary::read(p);
-  return m["particles_poured"] == std::to_string(particles) && m["realizations"] == std::to_string(realizations);
+  // (Summaries written before the seed was recorded were all poured with seed 1.)
+  const std::string s = m.count("seed") ? m["seed"] : "1";
+  return m["particles_poured"] == std::to_string(particles) && m["realizations"] == std::to_string(realizations) &&
+         s == std::to_string(seed);
 }
 
 /// Totals of the pours of one ensemble.
@@ -268,9 +271,17 @@ inline void write_profile_realizations(const std::string& path, const analysis::
 // ------------------------------------------------------------------------------ piles
 
 struct PileCase {
-  std::string name;  // folder under --out
+  std::string name;  // the case (--case), and its folder under --out
   deposition::PileConfig scene;
   int dim = 2;
+  /// The folder: the name, with the source height when it is not the protocol's (so
+  /// ensembles poured from other heights sit side by side).
+  std::string folder() const {
+    if (scene.source_bottom == 0) return name;
+    std::ostringstream s;
+    s << name << "_bottom" << scene.source_bottom;
+    return s.str();
+  }
 };
 
 /// Pours the ensemble of one pile case and writes into out/<name>/: contact, force and RW
@@ -279,10 +290,10 @@ struct PileCase {
 /// the dip against ensemble size, and summary.csv (shape, dips, distances, timings).
 template <int D>
 void run_pile_case(const PileCase& pc, const Knobs& k) {
-  const std::string dir = k.out + "/" + pc.name;
+  const std::string dir = k.out + "/" + pc.folder();
   if (!k.wanted(pc.name)) return;
-  if (!k.force && cached(dir, pc.scene.particles, k.realizations)) {
-    std::printf("%s: reusing %s (same size; --force pours again)\n", pc.name.c_str(), dir.c_str());
+  if (!k.force && cached(dir, pc.scene.particles, k.realizations, k.seed)) {
+    std::printf("%s: reusing %s (same size and seed; --force pours again)\n", pc.name.c_str(), dir.c_str());
     return;
   }
   std::filesystem::create_directories(dir);
@@ -294,8 +305,11 @@ void run_pile_case(const PileCase& pc, const Knobs& k) {
   ec.half_width = (1.25 * R + 10) * d;
   ec.height = (D == 2 ? 0.6 : 0.8) * R * d + 10 * d;
   ec.base_top = 0.5 * d;
-  std::printf("%s: %s, %llu grains, %zu realizations\n", pc.name.c_str(), to_string(pc.scene.source),
-              static_cast<unsigned long long>(pc.scene.particles), k.realizations);
+  std::printf("%s: %s, %llu grains, %zu realizations, seed %llu", pc.name.c_str(), to_string(pc.scene.source),
+              static_cast<unsigned long long>(pc.scene.particles), k.realizations,
+              static_cast<unsigned long long>(k.seed));
+  if (pc.scene.source_bottom > 0) std::printf(", source's lower edge %g d_p above the base", pc.scene.source_bottom);
+  std::printf("\n");
   std::mutex m;
   analysis::ContactNetwork<D> first;
   const auto t0 = std::chrono::steady_clock::now();
@@ -371,6 +385,8 @@ void run_pile_case(const PileCase& pc, const Knobs& k) {
   s.put("monodisperse", pc.scene.sizes.min_diameter() == pc.scene.sizes.max_diameter() ? 1 : 0);
   s.put("realizations", e.realizations());
   s.put("particles_poured", pc.scene.particles);
+  s.put("seed", k.seed);
+  s.put("source_bottom_dp", pc.scene.source_bottom);  // 0: the protocol's
   s.put("H_P_over_dp", shape.height / d);
   s.put("R_P_over_dp", shape.radius / d);
   s.put("angle_of_repose_deg", shape.angle_deg);
@@ -434,8 +450,8 @@ void run_silo_case(const SiloCase& sc, const Knobs& k) {
     scene.particles = deposition::silo_particles_for_height(D, scene.width, scene.depth, scene.fill_height, scene.sizes, d);
   else
     scene.fill_height = deposition::silo_height_for_particles(D, scene.width, scene.depth, scene.particles, scene.sizes, d);
-  if (!k.force && cached(dir, scene.particles, k.realizations)) {
-    std::printf("%s: reusing %s (same size; --force pours again)\n", sc.name.c_str(), dir.c_str());
+  if (!k.force && cached(dir, scene.particles, k.realizations, k.seed)) {
+    std::printf("%s: reusing %s (same size and seed; --force pours again)\n", sc.name.c_str(), dir.c_str());
     return;
   }
   std::filesystem::create_directories(dir);
@@ -500,6 +516,7 @@ void run_silo_case(const SiloCase& sc, const Knobs& k) {
   s.put("width_over_dp", scene.width);
   s.put("realizations", e.realizations());
   s.put("particles_poured", scene.particles);
+  s.put("seed", k.seed);
   s.put("fill_height_over_dp", e.mean_fill_height() / d);
   s.put("fill_height_sd_over_dp", e.fill_height_sd() / d);
   for (auto [key, prof] : {std::pair{"dem", &e.mean_force_dem()}, std::pair{"rw", &e.mean_force_rw()}}) {

@@ -82,6 +82,33 @@ TEST_CASE("2D narrow source (b): 300 batches at area fraction 0.4, each after th
   CHECK(lowest >= 0.8);
 }
 
+TEST_CASE("2D pile: source_bottom moves the pouring region to the asked height, keeps its size; bad values refused") {
+  // Geometry, so exact up to the rounding of d_p multiples (1e-12 of d_p).
+  for (const PileSource src : {PileSource::narrow_a, PileSource::narrow_b, PileSource::rained}) {
+    PileConfig c;
+    c.particles = 1000;
+    c.source = src;
+    const auto ref = make_pile_2d(c).inserter.config().region;
+    c.source_bottom = 25;
+    const auto dep = make_pile_2d(c);
+    const auto r = dep.inserter.config().region;
+    CHECK(r.bottom() == doctest::Approx(25 * c.d).epsilon(1e-12));
+    CHECK(r.hi.y() - r.lo.y() == doctest::Approx(ref.hi.y() - ref.lo.y()).epsilon(1e-12));
+    CHECK(r.lo.x() == ref.lo.x());
+    CHECK(r.hi.x() == ref.hi.x());
+    // The domain still ends 5 d_p above the region (nothing poured is removed at once).
+    CHECK(dep.sim.options().domain.hi.y() == doctest::Approx(r.hi.y() + 5 * c.d).epsilon(1e-12));
+  }
+  PileConfig bad;
+  bad.particles = 1000;
+  bad.source_bottom = 1;  // the region would touch the base line
+  CHECK_THROWS_WITH_AS(make_pile_2d(bad), doctest::Contains("source_bottom"), grainline::Error);
+  bad.source_bottom = std::nan("");
+  CHECK_THROWS_WITH_AS(make_pile_2d(bad), doctest::Contains("source_bottom"), grainline::Error);
+  bad.source_bottom = 30;
+  CHECK_THROWS_WITH_AS(make_pile_3d(bad), doctest::Contains("2D knob"), grainline::Error);
+}
+
 TEST_CASE("2D silo: the fill height matches N, the width and a packing fraction of 0.82 +- 10 %") {
   SiloConfig c;
   c.width = 10;

@@ -94,6 +94,10 @@ struct PileConfig : SceneCommon {
   /// Width (2D) or radius (3D) of the raining region, d_p; 0 = from the expected heap
   /// radius (2D: its radius, as in the paper; 3D: 0.96 of it, 90 d_p at the paper's size).
   double rain_size = 0;
+  /// Height of the pouring region's lower edge above the base, d_p (2D); 0 = the
+  /// protocol's (60 for narrow source (a) and rained, 45 for (b)). The region keeps its
+  /// size and moves: a knob for the drop height, which sets how hard the grains land.
+  double source_bottom = 0;
 };
 
 /// Heap radius (d_p) expected for N particles, scaled from the paper's piles (Supp. Table
@@ -126,6 +130,14 @@ Deposit<2, BoxRegion<2>, Law, Stepper> make_pile_2d(const PileConfig& c) {
       break;
     }
   }
+  require(std::isfinite(c.source_bottom) && (c.source_bottom == 0 || c.source_bottom >= 2),
+          "2D pile: source_bottom (the pouring region's lower edge, d_p above the base) must be 0 (the "
+          "protocol's) or at least 2, got ", c.source_bottom);
+  if (c.source_bottom > 0) {
+    const double shift = c.source_bottom * d - region.lo.y();
+    region.lo.y() += shift;
+    region.hi.y() += shift;
+  }
   const Domain<2> dom = Domain<2>::box(Vec2(-(hw + 5) * d, -5 * d), Vec2((hw + 5) * d, region.hi.y() + 5 * d));
   typename BatchInserter<2, BoxRegion<2>>::Config ic;
   ic.region = region;
@@ -150,6 +162,7 @@ template <class Law = contact::HookeHistory>
 Deposit<3, CylinderRegion, Law> make_pile_3d(const PileConfig& c) {
   detail::check_common(c);
   require(c.source != PileSource::narrow_b, "narrow source (b) is a 2D protocol");
+  require(c.source_bottom == 0, "3D pile: source_bottom is a 2D knob (the 3D regions keep the protocol's heights)");
   const double d = c.d;
   const double R = expected_heap_radius(3, c.source, c.particles);
   const double hw = c.base_half_width > 0 ? c.base_half_width : 1.25 * R + 10;
