@@ -16,7 +16,8 @@ import csv
 import math
 
 
-def dips(path, inner, ring):
+def ring_dips(path, inner=3.0, ring=(8.0, 18.0)):
+    """{method: (mean dip, standard error, realizations)} for one base_stress_realizations.csv."""
     with open(path) as f:
         rows = list(csv.reader(f))
     xs = [float(v) for v in rows[0][2:]]
@@ -28,10 +29,17 @@ def dips(path, inner, ring):
         if not c or not s or sum(s) == 0:
             raise SystemExit(f"{path}: no base positions in the centre or the ring")
         per.setdefault(r[1], []).append(1 - (sum(c) / len(c)) / (sum(s) / len(s)))
+    out = {}
     for method, d in per.items():
         n = len(d)
         mu = sum(d) / n
         se = math.sqrt(sum((v - mu) ** 2 for v in d) / (n - 1) / n) if n > 1 else float("nan")
+        out[method] = (mu, se, n)
+    return out
+
+
+def dips(path, inner, ring):
+    for method, (mu, se, n) in ring_dips(path, inner, ring).items():
         print(f"{path}: {method}: centre |x| <= {inner:g} against {ring[0]:g}..{ring[1]:g} d_p: "
               f"dip {mu:+.3f} +- {se:.3f} ({mu / se:.1f} sigma, {n} realizations)")
 

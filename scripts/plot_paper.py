@@ -30,6 +30,9 @@ except ModuleNotFoundError as e:
     sys.exit(f"plot_paper.py: the Python module '{e.name}' is missing from {sys.executable}.\n"
              f"Run it with Debian's /usr/bin/python3 (apt-get install python3-matplotlib).")
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from dip_ring import ring_dips  # noqa: E402 (the centre-against-ring dip, scripts/dip_ring.py)
+
 DP = 0.01  # d_p in m: the unit of every axis
 PILES = [("pile2d_narrow", "2D narrow source, polydisperse"),
          ("pile2d_narrow_b", "2D narrow source (b), 10 x 10 d_p at 45 d_p"), ("pile2d_rained", "2D rained"),
@@ -134,7 +137,19 @@ def draw_case(ax, d, title, which=("contact",), background="particles"):
 
 
 def present(out, cases):
-    return [(n, t) for n, t in cases if os.path.exists(os.path.join(out, n, "summary.csv"))]
+    """The cases poured under out, each followed by its ensembles from other source heights
+    (the driver's --source-bottom H writes them to <case>_bottomH)."""
+    found = []
+    names = sorted(os.listdir(out)) if os.path.isdir(out) else []
+    for n, t in cases:
+        if os.path.exists(os.path.join(out, n, "summary.csv")):
+            found.append((n, t))
+        for m in names:
+            h = m[len(n) + len("_bottom"):]
+            if m.startswith(n + "_bottom") and h.replace(".", "", 1).isdigit() and \
+                    os.path.exists(os.path.join(out, m, "summary.csv")):
+                found.append((m, f"{t}, source's lower edge at {h} $d_p$"))
+    return found
 
 
 def save(fig, path, printed):
@@ -197,6 +212,16 @@ def band(ax, x, m, e, colour, label):
                     linewidth=0)
 
 
+def ring_dip_text(d):
+    """'DEM a ± b, RW c ± e' of the centre-against-ring dip (dip_ring.py's defaults), or None
+    for ensembles written before the per-realization profiles were."""
+    p = os.path.join(d, "base_stress_realizations.csv")
+    if not os.path.exists(p):
+        return None
+    r = ring_dips(p)
+    return ", ".join(f"{m.upper()} {r[m][0]:.3f} ± {r[m][1]:.3f}" for m in ("dem", "rw") if m in r)
+
+
 def fig4(out, printed):
     cases = present(out, PILES)
     if cases:
@@ -212,9 +237,15 @@ def fig4(out, printed):
             R = float(s["R_P_over_dp"])
             ax.set_xlim(0 if n.startswith("pile3d") else -1.1 * R, 1.1 * R)
             ax.set_ylabel("σ $d_p^{%s}$ / $T_W$" % ("2" if n.startswith("pile3d") else ""))
-            ax.set_title(f"{t} ({s['realizations']} piles): dip DEM {float(s['dip_dem']):.3f} ± "
-                         f"{float(s['dip_dem_stderr']):.3f}, RW {float(s['dip_rw']):.3f} ± "
-                         f"{float(s['dip_rw_stderr']):.3f}", fontsize=8)
+            rd = ring_dip_text(d)
+            title = f"{t} ({s['realizations']} piles)"
+            if "window_dip_dem" in s:
+                title += f": window dip DEM {float(s['window_dip_dem']):.3f} ± {float(s['window_dip_dem_stderr']):.3f}"
+            else:
+                title += f": dip DEM {float(s['dip_dem']):.3f} ± {float(s['dip_dem_stderr']):.3f}"
+            if rd:
+                title += f"\ncentre |x| ≤ 3 against the 8–18 $d_p$ ring: {rd}"
+            ax.set_title(title, fontsize=7)
             ax.legend(fontsize=7)
         axes[-1, 0].set_xlabel("x (or r) / $d_p$")
         save(fig, os.path.join(out, "fig4_piles.png"), printed)
@@ -349,9 +380,9 @@ def table(out, printed):
     rows = present(out, PILES)
     if rows:
         print("| case | grains | ensemble | H_P (paper) | R_P (paper) | φ_r deg (paper) | dip DEM ± se | dip RW ± se |"
-              " window dip DEM ± se | window dip RW ± se | RW–DEM distance | stranded | mean angle of R in core (deg) |"
+              " window dip DEM ± se | window dip RW ± se | centre vs 8–18 d_p ring, DEM, RW | RW–DEM distance | stranded | mean angle of R in core (deg) |"
               " CPU s / pile | wall s |")
-        print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+        print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
         for n, t in rows:
             s = summary(os.path.join(out, n))
             p = PAPER_PILES.get(n, (None, None, None))
@@ -361,6 +392,7 @@ def table(out, printed):
                   f"{fmt(s['dip_dem'])} ± {fmt(s['dip_dem_stderr'])} | {fmt(s['dip_rw'])} ± {fmt(s['dip_rw_stderr'])} | "
                   f"{fmt(s.get('window_dip_dem', 'nan'))} ± {fmt(s.get('window_dip_dem_stderr', 'nan'))} | "
                   f"{fmt(s.get('window_dip_rw', 'nan'))} ± {fmt(s.get('window_dip_rw_stderr', 'nan'))} | "
+                  f"{ring_dip_text(os.path.join(out, n)) or '—'} | "
                   f"{fmt(s['rw_dem_profile_distance'])} | {fmt(s['stranded_weight_fraction'])} | "
                   f"{mean_angle(os.path.join(out, n)):.1f} | "
                   f"{fmt(s['cpu_seconds_per_realization'], 0)} | {fmt(s['wall_seconds_ensemble'], 0)} |")
