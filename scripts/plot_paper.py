@@ -35,7 +35,7 @@ from dip_ring import ring_dips  # noqa: E402 (the centre-against-ring dip, scrip
 
 DP = 0.01  # d_p in m: the unit of every axis
 PILES = [("pile2d_narrow", "2D narrow source, polydisperse"),
-         ("pile2d_narrow_b", "2D narrow source (b), 10 x 10 d_p at 45 d_p"), ("pile2d_rained", "2D rained"),
+         ("pile2d_narrow_b", "2D narrow source (b), 10 x 10 d_p, area fraction 0.4"), ("pile2d_rained", "2D rained"),
          ("pile2d_mono", "2D narrow source, monodisperse"), ("pile3d_narrow", "3D narrow source (r, z)"),
          ("pile3d_rained", "3D rained (r, z)")]
 SILOS = [("silo2d_rough", "rough frictional"), ("silo2d_smooth", "smooth frictional"),
