@@ -1273,7 +1273,9 @@ class Simulation {
     }
     std::uint32_t* __restrict slot = slots_.data();
     std::size_t nc = 0;
-    if (misses_.size() < pairs_.pair_count() + 1) misses_.resize(pairs_.pair_count() + 1);
+    // 3D without the ledger: the pairs out of contact are listed, reset after the search.
+    constexpr bool list_misses = k_has_state && !(Ledger || D == 2);
+    if (list_misses && misses_.size() < pairs_.pair_count() + 1) misses_.resize(pairs_.pair_count() + 1);
     [[maybe_unused]] std::uint32_t* __restrict miss = misses_.data();
     [[maybe_unused]] std::size_t nm = 0;
     const Where* __restrict pk = where_.data();
@@ -1327,14 +1329,14 @@ class Simulation {
           // and wrote 24 bytes a candidate: the list is 2-3 % faster, same bits.)
           slot[nc] = q;
           nc += touching;
-          if constexpr (k_has_state) {
+          if constexpr (list_misses) {
             miss[nm] = q;
             nm += !touching;
           }
         }
       }
     }
-    if constexpr (k_has_state && !(Ledger || D == 2))
+    if constexpr (list_misses)
       for (std::size_t k = 0; k < nm; ++k) history[miss[k]] = State{};
     if (nc)
       for (int l = 0; l < W; ++l) slot[nc + l] = slot[nc - 1];
