@@ -72,8 +72,8 @@ class Summary {
   std::vector<std::pair<std::string, std::string>> rows_;
 };
 
-/// True if `dir` holds the results of a case of this size (the same grains per
-/// realization and ensemble size), so it need not be poured again.
+/// True if `dir` holds the results of this ensemble (the same grains per realization,
+/// ensemble size and seed), so it need not be poured again.
 inline bool cached(const std::string& dir, std::uint64_t particles, std::size_t realizations, std::uint64_t seed) {
   const std::string p = dir + "/summary.csv";
   if (!std::filesystem::exists(p)) return false;
