@@ -27,6 +27,7 @@
 #include "grainline/analysis/contact_network.hpp"
 #include "grainline/boundary/domain.hpp"
 #include "grainline/boundary/plane_wall.hpp"
+#include "grainline/contact/lanes_x86.hpp"
 #include "grainline/contact/spring_dashpot.hpp"
 #include "grainline/core/constants.hpp"
 #include "grainline/core/error.hpp"
@@ -1259,6 +1260,11 @@ class Simulation {
   template <bool Periodic, bool Ledger, bool Sleep>
   void pair_forces(double dt) {
     const ImageShiftsT shifts(opt_.domain);
+    // The shifts as four doubles each, for the whole-vector gather (the fourth is 0).
+    alignas(32) double shift4[ImageShiftsT::count][4] = {};
+    if constexpr (Periodic)
+      for (int c = 0; c < ImageShiftsT::count; ++c)
+        for (int a = 0; a < D; ++a) shift4[c][a] = shifts.shift[c][a];
     // Ledger runs one lane at a time (it needs per-contact energies); same arithmetic.
     constexpr int W = Ledger ? 1 : lanes::k_width;
     using T = std::conditional_t<Ledger, double, lanes::Batch>;
@@ -1348,8 +1354,8 @@ class Simulation {
       // Full batches with the lane count known at compile time (the write-back loops
       // unroll without a test per lane), then the short last one.
       std::size_t b = 0;
-      for (; b + W <= nc; b += W) evaluate_batch<T, W, Periodic, Ledger, Sleep, true, true>(b, W, shifts, dt);
-      if (b < nc) evaluate_batch<T, W, Periodic, Ledger, Sleep, true, false>(b, nc - b, shifts, dt);
+      for (; b + W <= nc; b += W) evaluate_batch<T, W, Periodic, Ledger, Sleep, true, true>(b, W, shifts, shift4, dt);
+      if (b < nc) evaluate_batch<T, W, Periodic, Ledger, Sleep, true, false>(b, nc - b, shifts, shift4, dt);
       return;
     }
     out_f_.resize(nc);
@@ -1361,7 +1367,7 @@ class Simulation {
 #endif
     for (std::int64_t bb = 0; bb < nb; ++bb) {
       const std::size_t b = static_cast<std::size_t>(bb) * W;
-      evaluate_batch<T, W, Periodic, Ledger, Sleep, false, false>(b, std::min<std::size_t>(W, nc - b), shifts, dt);
+      evaluate_batch<T, W, Periodic, Ledger, Sleep, false, false>(b, std::min<std::size_t>(W, nc - b), shifts, shift4, dt);
     }
     auto* __restrict f = p_.f.data();
     auto* __restrict tq = p_.torque.data();
@@ -1378,10 +1384,162 @@ class Simulation {
     }
   }
 
+  // With AVX and 4 lanes the gather reads whole records as vectors (lanes_x86.hpp).
+  template <class T, int W>
+  static constexpr bool k_whole_record_gather =
+      lanes::x86::k_enabled && W == 4 && std::is_same_v<T, lanes::Batch> && sizeof(Where) == 32 &&
+      sizeof(Motion) == (D == 2 ? 32 : 48) && (!k_has_state || sizeof(State) == D * sizeof(double));
+
+#if defined(__AVX__)
+  // The gather of evaluate_batch for four contacts: per contact one vector load of each
+  // particle's Where (x, r) and Motion (v, r w) records, the differences and sums taken on
+  // whole rows, then 4 x 4 transposes into the lanes. Same operations in the same order as
+  // the element-wise loop, so the same bits.
+  template <bool Periodic>
+  GRAINLINE_INLINE void gather4(std::size_t b, const double (*shift4)[4], double (&dx)[D][4], double (&vr)[D][4],
+                                double (&wr)[D == 2 ? 1 : 3][4], double (&ra)[4], double (&rb)[4], double (&cn)[4],
+                                double (&ct)[4], double (&re)[4], double (&xi)[D][4]) const {
+    const std::uint32_t* __restrict slots = slots_.data() + b;
+    const std::uint32_t* __restrict owner = owner_.data();
+    const std::uint32_t* __restrict partner = pairs_.partner.data();
+    const double* __restrict pk = reinterpret_cast<const double*>(where_.data());
+    const double* __restrict mo = reinterpret_cast<const double*>(motion_.data());
+    const double* __restrict coef = reinterpret_cast<const double*>(coef_.data());
+    const double* __restrict state = k_has_state ? reinterpret_cast<const double*>(state_.data()) : nullptr;
+    const std::uint8_t* __restrict image = Periodic ? pairs_.image.data() : nullptr;
+    constexpr std::size_t where_len = sizeof(Where) / sizeof(double), motion_len = sizeof(Motion) / sizeof(double);
+    constexpr std::size_t coef_len = sizeof(Coefficients) / sizeof(double);
+    // The lane of the radius in a Where row and of the (first) spin in a Motion row.
+    constexpr int r_lane = D, w_lane = D;
+    __m256d e[4], m[4];
+    [[maybe_unused]] __m128d h[4];
+    const double *pj[4], *cq[4], *sq[4];
+    for (int l = 0; l < 4; ++l) {
+      const std::uint32_t q = slots[l], i = owner[q], j = partner[q];
+      const __m256d Pi = _mm256_load_pd(pk + where_len * i);
+      pj[l] = pk + where_len * j;
+      __m256d d = _mm256_sub_pd(Pi, _mm256_load_pd(pj[l]));
+      if constexpr (Periodic) d = _mm256_sub_pd(d, _mm256_load_pd(shift4[image[q]]));
+      e[l] = _mm256_blend_pd(d, Pi, 1 << r_lane);  // dx, r_i
+      const double* mi = mo + motion_len * i;
+      const double* mj = mo + motion_len * j;
+      const __m256d Mi = _mm256_loadu_pd(mi), Mj = _mm256_loadu_pd(mj);
+      m[l] = _mm256_blend_pd(_mm256_sub_pd(Mi, Mj), _mm256_add_pd(Mi, Mj), 1 << w_lane);  // v_i - v_j, r w sum
+      if constexpr (D == 3) h[l] = _mm_add_pd(_mm_loadu_pd(mi + 4), _mm_loadu_pd(mj + 4));
+      cq[l] = coef + coef_len * q;
+      sq[l] = k_has_state ? state + D * q : nullptr;
+    }
+    lanes::x86::transpose4(e[0], e[1], e[2], e[3]);
+    lanes::x86::transpose4(m[0], m[1], m[2], m[3]);
+    for (int a = 0; a < D; ++a) {
+      _mm256_store_pd(dx[a], e[a]);
+      _mm256_store_pd(vr[a], m[a]);
+    }
+    _mm256_store_pd(ra, e[r_lane]);
+    _mm256_store_pd(wr[0], m[w_lane]);
+    if constexpr (D == 3) {
+      __m256d wy, wz;
+      lanes::x86::columns2(h[0], h[1], h[2], h[3], wy, wz);
+      _mm256_store_pd(wr[1], wy);
+      _mm256_store_pd(wr[2], wz);
+    }
+    _mm256_store_pd(rb, lanes::x86::load_column1(pj[0] + r_lane, pj[1] + r_lane, pj[2] + r_lane, pj[3] + r_lane));
+    {
+      __m256d c0, c1;
+      lanes::x86::load_columns2(cq[0], cq[1], cq[2], cq[3], c0, c1);
+      _mm256_store_pd(cn, c0);
+      _mm256_store_pd(ct, c1);
+    }
+    if constexpr (Law::spring_type::needs_r_eff)
+      _mm256_store_pd(re, lanes::x86::load_column1(cq[0] + 2, cq[1] + 2, cq[2] + 2, cq[3] + 2));
+    else
+      _mm256_store_pd(re, _mm256_setzero_pd());
+    if constexpr (k_has_state) {
+      __m256d x0, x1;
+      lanes::x86::load_columns2(sq[0], sq[1], sq[2], sq[3], x0, x1);
+      _mm256_store_pd(xi[0], x0);
+      _mm256_store_pd(xi[1], x1);
+      if constexpr (D == 3) _mm256_store_pd(xi[2], lanes::x86::load_column1(sq[0] + 2, sq[1] + 2, sq[2] + 2, sq[3] + 2));
+    } else {
+      for (int a = 0; a < D; ++a) _mm256_store_pd(xi[a], _mm256_setzero_pd());
+    }
+  }
+
+  // The write-back of evaluate_batch for four contacts on one thread (no sleep): the lanes
+  // turned back into per-contact rows and added to the particles as vectors, in the same
+  // order (contact by contact: f_i, f_j, torques, history) as the element-wise loop.
+  template <bool Full>
+  GRAINLINE_INLINE void scatter4(std::size_t b, std::size_t count, const double (&fo)[D][4],
+                                 const double (&ti)[D == 2 ? 1 : 3][4], const double (&tj)[D == 2 ? 1 : 3][4],
+                                 const double (&xo)[D][4], const double (&ov)[4], const double (&rm)[4], bool deep) {
+    namespace x86 = lanes::x86;
+    const std::uint32_t* __restrict slots = slots_.data() + b;
+    const std::uint32_t* __restrict owner = owner_.data();
+    const std::uint32_t* __restrict partner = pairs_.partner.data();
+    double* __restrict fp = reinterpret_cast<double*>(p_.f.data());
+    double* __restrict tp = reinterpret_cast<double*>(p_.torque.data());
+    double* __restrict state = k_has_state ? reinterpret_cast<double*>(state_.data()) : nullptr;
+    const double frac = opt_.max_overlap_fraction;
+    const std::size_t n = Full ? 4 : count;
+    if constexpr (D == 3) {
+      // Columns in, rows (x, y, z, 0) of each contact out.
+      auto rows = [](const double (&c)[3][4], __m256d (&r)[4]) {
+        r[0] = _mm256_load_pd(c[0]);
+        r[1] = _mm256_load_pd(c[1]);
+        r[2] = _mm256_load_pd(c[2]);
+        r[3] = _mm256_setzero_pd();
+        x86::transpose4(r[0], r[1], r[2], r[3]);
+      };
+      __m256d F[4], Ti[4], Tj[4], X[4];
+      rows(fo, F);
+      if constexpr (Law::frictional) {
+        rows(ti, Ti);
+        rows(tj, Tj);
+      }
+      if constexpr (k_has_state) rows(xo, X);
+      for (std::size_t l = 0; l < n; ++l) {
+        const std::uint32_t q = slots[l], i = owner[q], j = partner[q];
+        x86::add3(fp + 3 * i, F[l]);
+        x86::sub3(fp + 3 * j, F[l]);
+        if constexpr (Law::frictional) {
+          x86::sub3(tp + 3 * i, Ti[l]);
+          x86::sub3(tp + 3 * j, Tj[l]);
+        }
+        if constexpr (k_has_state) x86::store3(state + 3 * q, X[l]);
+        if (deep && ov[l] > frac * rm[l]) note_overlap(ov[l] / rm[l], i, j);
+      }
+    } else {
+      __m128d F[4], X[4];
+      x86::rows2(_mm256_load_pd(fo[0]), _mm256_load_pd(fo[1]), F);
+      if constexpr (k_has_state) x86::rows2(_mm256_load_pd(xo[0]), _mm256_load_pd(xo[1]), X);
+      for (std::size_t l = 0; l < n; ++l) {
+        const std::uint32_t q = slots[l], i = owner[q], j = partner[q];
+        _mm_store_pd(fp + 2 * i, _mm_add_pd(_mm_load_pd(fp + 2 * i), F[l]));
+        _mm_store_pd(fp + 2 * j, _mm_sub_pd(_mm_load_pd(fp + 2 * j), F[l]));
+        if constexpr (Law::frictional) {
+          tp[i] -= ti[0][l];
+          tp[j] -= tj[0][l];
+        }
+        if constexpr (k_has_state) _mm_store_pd(state + 2 * q, X[l]);
+        if (deep && ov[l] > frac * rm[l]) note_overlap(ov[l] / rm[l], i, j);
+      }
+    }
+  }
+#else
+  template <bool Full>
+  void scatter4(std::size_t, std::size_t, const double (&)[D][4], const double (&)[D == 2 ? 1 : 3][4],
+                const double (&)[D == 2 ? 1 : 3][4], const double (&)[D][4], const double (&)[4], const double (&)[4],
+                bool) {}
+  template <bool Periodic>
+  void gather4(std::size_t, const double (*)[4], double (&)[D][4], double (&)[D][4], double (&)[D == 2 ? 1 : 3][4],
+               double (&)[4], double (&)[4], double (&)[4], double (&)[4], double (&)[4], double (&)[D][4]) const {}
+#endif
+
   // Contacts b .. b+count-1 of slots_ in the lanes of T (count <= W; missing lanes read
   // the padding copies of the last contact and are not written back).
   template <class T, int W, bool Periodic, bool Ledger, bool Sleep, bool Accumulate, bool Full>
-  GRAINLINE_INLINE void evaluate_batch(std::size_t b, std::size_t count_, const ImageShiftsT& shifts, double dt) {
+  GRAINLINE_INLINE void evaluate_batch(std::size_t b, std::size_t count_, const ImageShiftsT& shifts,
+                                       const double (*shift4)[4], double dt) {
     const std::size_t count = Full ? W : count_;
     constexpr int S = contact::LaneContact<T, D>::spin_dim;
     alignas(64) double dx[D][W], vr[D][W], wr[S][W], ra[W], rb[W], cn[W], ct[W], re[W], xi[D][W];
@@ -1393,35 +1551,39 @@ class Simulation {
     const Coefficients* __restrict coef = coef_.data();
     State* __restrict state = k_has_state ? state_.data() : nullptr;
     const std::uint8_t* __restrict image = Periodic ? pairs_.image.data() : nullptr;
-    for (int l = 0; l < W; ++l) {
-      const ContactSlot sl{owner[slots[b + l]], partner[slots[b + l]], slots[b + l]};
-      const Where& pi = pk[sl.i];
-      const Where& pj = pk[sl.j];
-      const Motion& mi = mo[sl.i];
-      const Motion& mj = mo[sl.j];
-      Vec<D> d = pi.x - pj.x;
-      if constexpr (Periodic) d -= shifts.shift[image[sl.q]];
-      const Vec<D> vv = mi.v - mj.v;
-      const double ri = pi.r, rj = pj.r;
-      for (int a = 0; a < D; ++a) {
-        dx[a][l] = d[a];
-        vr[a][l] = vv[a];
-      }
-      if constexpr (D == 2) wr[0][l] = mi.rw + mj.rw;
-      else {
-        const Vec3 ws = mi.rw + mj.rw;
-        for (int a = 0; a < 3; ++a) wr[a][l] = ws[a];
-      }
-      ra[l] = ri;
-      rb[l] = rj;
-      const auto& c = coef[sl.q];
-      cn[l] = c.cn;
-      ct[l] = c.ct;
-      if constexpr (Law::spring_type::needs_r_eff) re[l] = c.r_eff;
-      else re[l] = 0;
-      for (int a = 0; a < D; ++a) {
-        if constexpr (k_has_state) xi[a][l] = state[sl.q].xi[a];
-        else xi[a][l] = 0;
+    if constexpr (k_whole_record_gather<T, W>)
+      gather4<Periodic>(b, shift4, dx, vr, wr, ra, rb, cn, ct, re, xi);
+    else {
+      for (int l = 0; l < W; ++l) {
+        const ContactSlot sl{owner[slots[b + l]], partner[slots[b + l]], slots[b + l]};
+        const Where& pi = pk[sl.i];
+        const Where& pj = pk[sl.j];
+        const Motion& mi = mo[sl.i];
+        const Motion& mj = mo[sl.j];
+        Vec<D> d = pi.x - pj.x;
+        if constexpr (Periodic) d -= shifts.shift[image[sl.q]];
+        const Vec<D> vv = mi.v - mj.v;
+        const double ri = pi.r, rj = pj.r;
+        for (int a = 0; a < D; ++a) {
+          dx[a][l] = d[a];
+          vr[a][l] = vv[a];
+        }
+        if constexpr (D == 2) wr[0][l] = mi.rw + mj.rw;
+        else {
+          const Vec3 ws = mi.rw + mj.rw;
+          for (int a = 0; a < 3; ++a) wr[a][l] = ws[a];
+        }
+        ra[l] = ri;
+        rb[l] = rj;
+        const auto& c = coef[sl.q];
+        cn[l] = c.cn;
+        ct[l] = c.ct;
+        if constexpr (Law::spring_type::needs_r_eff) re[l] = c.r_eff;
+        else re[l] = 0;
+        for (int a = 0; a < D; ++a) {
+          if constexpr (k_has_state) xi[a][l] = state[sl.q].xi[a];
+          else xi[a][l] = 0;
+        }
       }
     }
     auto load = [](const double* p) {
@@ -1482,6 +1644,10 @@ class Simulation {
     const bool deep = lanes::any(c.overlap > T(frac) * rmin);
     store(c.overlap, ov);
     store(rmin, rm);
+    if constexpr (k_whole_record_gather<T, W> && Accumulate && !Sleep) {
+      scatter4<Full>(b, count, fo, ti, tj, xo, ov, rm, deep);
+      return;
+    }
     Vec<D>* __restrict of = Accumulate ? nullptr : out_f_.data();
     Spin<D>* __restrict ot = Law::frictional && !Accumulate ? out_t_.data() : nullptr;
     Vec<D>* __restrict fp = p_.f.data();
