@@ -1384,21 +1384,30 @@ class Simulation {
     }
   }
 
-  // With AVX and 4 lanes the gather reads whole records as vectors (lanes_x86.hpp).
+  // What a batch gathers besides the law's inputs (LaneContact): the branch vector x_i - x_j
+  // and the two radii.
+  template <class T>
+  struct BatchGeometry {
+    T dx[D], ri, rj;
+  };
+
+  // With AVX and 4 lanes the gather and the write-back move whole records as vectors
+  // (lanes_x86.hpp).
   template <class T, int W>
-  static constexpr bool k_whole_record_gather =
+  static constexpr bool k_whole_records =
       lanes::x86::k_enabled && W == 4 && std::is_same_v<T, lanes::Batch> && sizeof(Where) == 32 &&
       sizeof(Motion) == (D == 2 ? 32 : 48) && (!k_has_state || sizeof(State) == D * sizeof(double));
 
 #if defined(__AVX__)
-  // The gather of evaluate_batch for four contacts: per contact one vector load of each
-  // particle's Where (x, r) and Motion (v, r w) records, the differences and sums taken on
-  // whole rows, then 4 x 4 transposes into the lanes. Same operations in the same order as
-  // the element-wise loop, so the same bits.
+  // The gather of four contacts: per contact one vector load of each particle's Where
+  // (x, r) and Motion (v, r w) records, the differences and sums taken on whole rows, then
+  // 4 x 4 transposes into the lanes. The same operations in the same order as the
+  // element-wise gather, so the same bits.
   template <bool Periodic>
-  GRAINLINE_INLINE void gather4(std::size_t b, const double (*shift4)[4], double (&dx)[D][4], double (&vr)[D][4],
-                                double (&wr)[D == 2 ? 1 : 3][4], double (&ra)[4], double (&rb)[4], double (&cn)[4],
-                                double (&ct)[4], double (&re)[4], double (&xi)[D][4]) const {
+  GRAINLINE_INLINE void gather4(std::size_t b, const double (*shift4)[4], BatchGeometry<lanes::Batch>& g,
+                                contact::LaneContact<lanes::Batch, D>& c) const {
+    using T = lanes::Batch;
+    namespace x86 = lanes::x86;
     const std::uint32_t* __restrict slots = slots_.data() + b;
     const std::uint32_t* __restrict owner = owner_.data();
     const std::uint32_t* __restrict partner = pairs_.partner.data();
@@ -1420,7 +1429,7 @@ class Simulation {
       pj[l] = pk + where_len * j;
       __m256d d = _mm256_sub_pd(Pi, _mm256_load_pd(pj[l]));
       if constexpr (Periodic) d = _mm256_sub_pd(d, _mm256_load_pd(shift4[image[q]]));
-      e[l] = _mm256_blend_pd(d, Pi, 1 << r_lane);  // dx, r_i
+      e[l] = _mm256_blend_pd(d, Pi, 1 << r_lane);  // x_i - x_j, r_i
       const double* mi = mo + motion_len * i;
       const double* mj = mo + motion_len * j;
       const __m256d Mi = _mm256_loadu_pd(mi), Mj = _mm256_loadu_pd(mj);
@@ -1429,49 +1438,47 @@ class Simulation {
       cq[l] = coef + coef_len * q;
       sq[l] = k_has_state ? state + D * q : nullptr;
     }
-    lanes::x86::transpose4(e[0], e[1], e[2], e[3]);
-    lanes::x86::transpose4(m[0], m[1], m[2], m[3]);
+    x86::transpose4(e[0], e[1], e[2], e[3]);
+    x86::transpose4(m[0], m[1], m[2], m[3]);
     for (int a = 0; a < D; ++a) {
-      _mm256_store_pd(dx[a], e[a]);
-      _mm256_store_pd(vr[a], m[a]);
+      g.dx[a] = T(e[a]);
+      c.v[a] = T(m[a]);
     }
-    _mm256_store_pd(ra, e[r_lane]);
-    _mm256_store_pd(wr[0], m[w_lane]);
+    g.ri = T(e[r_lane]);
+    c.w[0] = T(m[w_lane]);
     if constexpr (D == 3) {
       __m256d wy, wz;
-      lanes::x86::columns2(h[0], h[1], h[2], h[3], wy, wz);
-      _mm256_store_pd(wr[1], wy);
-      _mm256_store_pd(wr[2], wz);
+      x86::columns2(h[0], h[1], h[2], h[3], wy, wz);
+      c.w[1] = T(wy);
+      c.w[2] = T(wz);
     }
-    _mm256_store_pd(rb, lanes::x86::load_column1(pj[0] + r_lane, pj[1] + r_lane, pj[2] + r_lane, pj[3] + r_lane));
-    {
-      __m256d c0, c1;
-      lanes::x86::load_columns2(cq[0], cq[1], cq[2], cq[3], c0, c1);
-      _mm256_store_pd(cn, c0);
-      _mm256_store_pd(ct, c1);
-    }
+    g.rj = T(x86::load_column1(pj[0] + r_lane, pj[1] + r_lane, pj[2] + r_lane, pj[3] + r_lane));
+    __m256d c0, c1;
+    x86::load_columns2(cq[0], cq[1], cq[2], cq[3], c0, c1);
+    c.cn = T(c0);
+    c.ct = T(c1);
     if constexpr (Law::spring_type::needs_r_eff)
-      _mm256_store_pd(re, lanes::x86::load_column1(cq[0] + 2, cq[1] + 2, cq[2] + 2, cq[3] + 2));
-    else
-      _mm256_store_pd(re, _mm256_setzero_pd());
+      c.r_eff = T(x86::load_column1(cq[0] + 2, cq[1] + 2, cq[2] + 2, cq[3] + 2));
+    else c.r_eff = T(0.0);
     if constexpr (k_has_state) {
       __m256d x0, x1;
-      lanes::x86::load_columns2(sq[0], sq[1], sq[2], sq[3], x0, x1);
-      _mm256_store_pd(xi[0], x0);
-      _mm256_store_pd(xi[1], x1);
-      if constexpr (D == 3) _mm256_store_pd(xi[2], lanes::x86::load_column1(sq[0] + 2, sq[1] + 2, sq[2] + 2, sq[3] + 2));
+      x86::load_columns2(sq[0], sq[1], sq[2], sq[3], x0, x1);
+      c.xi[0] = T(x0);
+      c.xi[1] = T(x1);
+      if constexpr (D == 3) c.xi[2] = T(x86::load_column1(sq[0] + 2, sq[1] + 2, sq[2] + 2, sq[3] + 2));
     } else {
-      for (int a = 0; a < D; ++a) _mm256_store_pd(xi[a], _mm256_setzero_pd());
+      for (int a = 0; a < D; ++a) c.xi[a] = T(0.0);
     }
   }
 
-  // The write-back of evaluate_batch for four contacts on one thread (no sleep): the lanes
-  // turned back into per-contact rows and added to the particles as vectors, in the same
-  // order (contact by contact: f_i, f_j, torques, history) as the element-wise loop.
+  // The write-back of four contacts on one thread (no sleep): the lanes turned back into
+  // per-contact rows and added to the particles as vectors, in the same order (contact by
+  // contact: f_i, f_j, the torques, the history) as the element-wise loop.
   template <bool Full>
-  GRAINLINE_INLINE void scatter4(std::size_t b, std::size_t count, const double (&fo)[D][4],
-                                 const double (&ti)[D == 2 ? 1 : 3][4], const double (&tj)[D == 2 ? 1 : 3][4],
-                                 const double (&xo)[D][4], const double (&ov)[4], const double (&rm)[4], bool deep) {
+  GRAINLINE_INLINE void scatter4(std::size_t b, std::size_t count, const lanes::Batch (&fo)[D],
+                                 const lanes::Batch (&ti)[D == 2 ? 1 : 3], const lanes::Batch (&tj)[D == 2 ? 1 : 3],
+                                 const lanes::Batch (&xo)[D], const lanes::Batch& ov, const lanes::Batch& rm,
+                                 bool deep) {
     namespace x86 = lanes::x86;
     const std::uint32_t* __restrict slots = slots_.data() + b;
     const std::uint32_t* __restrict owner = owner_.data();
@@ -1481,12 +1488,15 @@ class Simulation {
     double* __restrict state = k_has_state ? reinterpret_cast<double*>(state_.data()) : nullptr;
     const double frac = opt_.max_overlap_fraction;
     const std::size_t n = Full ? 4 : count;
+    auto overlap_guard = [&](std::size_t l, std::uint32_t i, std::uint32_t j) {
+      if (deep && ov[l] > frac * rm[l]) note_overlap(ov[l] / rm[l], i, j);
+    };
     if constexpr (D == 3) {
       // Columns in, rows (x, y, z, 0) of each contact out.
-      auto rows = [](const double (&c)[3][4], __m256d (&r)[4]) {
-        r[0] = _mm256_load_pd(c[0]);
-        r[1] = _mm256_load_pd(c[1]);
-        r[2] = _mm256_load_pd(c[2]);
+      auto rows = [](const lanes::Batch (&col)[3], __m256d (&r)[4]) {
+        r[0] = static_cast<__m256d>(col[0]);
+        r[1] = static_cast<__m256d>(col[1]);
+        r[2] = static_cast<__m256d>(col[2]);
         r[3] = _mm256_setzero_pd();
         x86::transpose4(r[0], r[1], r[2], r[3]);
       };
@@ -1506,12 +1516,12 @@ class Simulation {
           x86::sub3(tp + 3 * j, Tj[l]);
         }
         if constexpr (k_has_state) x86::store3(state + 3 * q, X[l]);
-        if (deep && ov[l] > frac * rm[l]) note_overlap(ov[l] / rm[l], i, j);
+        overlap_guard(l, i, j);
       }
     } else {
       __m128d F[4], X[4];
-      x86::rows2(_mm256_load_pd(fo[0]), _mm256_load_pd(fo[1]), F);
-      if constexpr (k_has_state) x86::rows2(_mm256_load_pd(xo[0]), _mm256_load_pd(xo[1]), X);
+      x86::rows2(static_cast<__m256d>(fo[0]), static_cast<__m256d>(fo[1]), F);
+      if constexpr (k_has_state) x86::rows2(static_cast<__m256d>(xo[0]), static_cast<__m256d>(xo[1]), X);
       for (std::size_t l = 0; l < n; ++l) {
         const std::uint32_t q = slots[l], i = owner[q], j = partner[q];
         _mm_store_pd(fp + 2 * i, _mm_add_pd(_mm_load_pd(fp + 2 * i), F[l]));
@@ -1521,18 +1531,17 @@ class Simulation {
           tp[j] -= tj[0][l];
         }
         if constexpr (k_has_state) _mm_store_pd(state + 2 * q, X[l]);
-        if (deep && ov[l] > frac * rm[l]) note_overlap(ov[l] / rm[l], i, j);
+        overlap_guard(l, i, j);
       }
     }
   }
 #else
-  template <bool Full>
-  void scatter4(std::size_t, std::size_t, const double (&)[D][4], const double (&)[D == 2 ? 1 : 3][4],
-                const double (&)[D == 2 ? 1 : 3][4], const double (&)[D][4], const double (&)[4], const double (&)[4],
-                bool) {}
   template <bool Periodic>
-  void gather4(std::size_t, const double (*)[4], double (&)[D][4], double (&)[D][4], double (&)[D == 2 ? 1 : 3][4],
-               double (&)[4], double (&)[4], double (&)[4], double (&)[4], double (&)[4], double (&)[D][4]) const {}
+  void gather4(std::size_t, const double (*)[4], BatchGeometry<lanes::Batch>&,
+               contact::LaneContact<lanes::Batch, D>&) const {}
+  template <bool Full, class B, class Sp>
+  void scatter4(std::size_t, std::size_t, const B&, const Sp&, const Sp&, const B&, const lanes::Batch&,
+                const lanes::Batch&, bool) {}
 #endif
 
   // Contacts b .. b+count-1 of slots_ in the lanes of T (count <= W; missing lanes read
@@ -1542,18 +1551,21 @@ class Simulation {
                                        const double (*shift4)[4], double dt) {
     const std::size_t count = Full ? W : count_;
     constexpr int S = contact::LaneContact<T, D>::spin_dim;
-    alignas(64) double dx[D][W], vr[D][W], wr[S][W], ra[W], rb[W], cn[W], ct[W], re[W], xi[D][W];
     const std::uint32_t* __restrict slots = slots_.data();
     const std::uint32_t* __restrict owner = owner_.data();
     const std::uint32_t* __restrict partner = pairs_.partner.data();
-    const Where* __restrict pk = where_.data();
-    const Motion* __restrict mo = motion_.data();
-    const Coefficients* __restrict coef = coef_.data();
     State* __restrict state = k_has_state ? state_.data() : nullptr;
-    const std::uint8_t* __restrict image = Periodic ? pairs_.image.data() : nullptr;
-    if constexpr (k_whole_record_gather<T, W>)
-      gather4<Periodic>(b, shift4, dx, vr, wr, ra, rb, cn, ct, re, xi);
-    else {
+    BatchGeometry<T> g;
+    contact::LaneContact<T, D> c;
+    if constexpr (k_whole_records<T, W>) {
+      gather4<Periodic>(b, shift4, g, c);
+    } else {
+      // Element by element: each contact's values to its lane of a staging array.
+      alignas(64) double dx[D][W], vr[D][W], wr[S][W], ra[W], rb[W], cn[W], ct[W], re[W], xi[D][W];
+      const Where* __restrict pk = where_.data();
+      const Motion* __restrict mo = motion_.data();
+      const Coefficients* __restrict coef = coef_.data();
+      const std::uint8_t* __restrict image = Periodic ? pairs_.image.data() : nullptr;
       for (int l = 0; l < W; ++l) {
         const ContactSlot sl{owner[slots[b + l]], partner[slots[b + l]], slots[b + l]};
         const Where& pi = pk[sl.i];
@@ -1563,7 +1575,6 @@ class Simulation {
         Vec<D> d = pi.x - pj.x;
         if constexpr (Periodic) d -= shifts.shift[image[sl.q]];
         const Vec<D> vv = mi.v - mj.v;
-        const double ri = pi.r, rj = pj.r;
         for (int a = 0; a < D; ++a) {
           dx[a][l] = d[a];
           vr[a][l] = vv[a];
@@ -1573,81 +1584,88 @@ class Simulation {
           const Vec3 ws = mi.rw + mj.rw;
           for (int a = 0; a < 3; ++a) wr[a][l] = ws[a];
         }
-        ra[l] = ri;
-        rb[l] = rj;
-        const auto& c = coef[sl.q];
-        cn[l] = c.cn;
-        ct[l] = c.ct;
-        if constexpr (Law::spring_type::needs_r_eff) re[l] = c.r_eff;
+        ra[l] = pi.r;
+        rb[l] = pj.r;
+        const auto& cf = coef[sl.q];
+        cn[l] = cf.cn;
+        ct[l] = cf.ct;
+        if constexpr (Law::spring_type::needs_r_eff) re[l] = cf.r_eff;
         else re[l] = 0;
         for (int a = 0; a < D; ++a) {
           if constexpr (k_has_state) xi[a][l] = state[sl.q].xi[a];
           else xi[a][l] = 0;
         }
       }
+      auto load = [](const double* p) {
+        if constexpr (std::is_same_v<T, double>) return *p;
+        else return T(p, lanes::stdx::vector_aligned);
+      };
+      for (int a = 0; a < D; ++a) {
+        g.dx[a] = load(dx[a]);
+        c.v[a] = load(vr[a]);
+        c.xi[a] = load(xi[a]);
+      }
+      for (int a = 0; a < S; ++a) c.w[a] = load(wr[a]);
+      g.ri = load(ra);
+      g.rj = load(rb);
+      c.cn = load(cn);
+      c.ct = load(ct);
+      c.r_eff = load(re);
     }
-    auto load = [](const double* p) {
-      if constexpr (std::is_same_v<T, double>) return *p;
-      else return T(p, lanes::stdx::vector_aligned);
-    };
-    contact::LaneContact<T, D> c;
     T rsq = T(0.0);
-    T dxv[D];
-    for (int a = 0; a < D; ++a) {
-      dxv[a] = load(dx[a]);
-      rsq += dxv[a] * dxv[a];
-      c.v[a] = load(vr[a]);
-      c.xi[a] = load(xi[a]);
-    }
-    for (int a = 0; a < S; ++a) c.w[a] = load(wr[a]);
+    for (int a = 0; a < D; ++a) rsq += g.dx[a] * g.dx[a];
     const T r = lanes::sqrt(rsq);
     const T rinv = T(1.0) / r;
-    for (int a = 0; a < D; ++a) c.n[a] = dxv[a] * rinv;
-    const T ri = load(ra), rj = load(rb);
+    for (int a = 0; a < D; ++a) c.n[a] = g.dx[a] * rinv;
+    const T ri = g.ri, rj = g.rj;
     c.overlap = (ri + rj) - r;
-    c.cn = load(cn);
-    c.ct = load(ct);
-    c.r_eff = load(re);
     [[maybe_unused]] double u_before = 0;
     if constexpr (Ledger && Law::frictional)
       u_before = 0.5 * Law::spring_type::scale(c.overlap, c.r_eff) * law_.params().kt *
                  (c.xi[0] * c.xi[0] + c.xi[1] * c.xi[1] + (D == 3 ? c.xi[D - 1] * c.xi[D - 1] : 0.0));
     law_.template kernel<T, D>(c, dt);
-    // Results back to per-contact slots: the force on i, the torques r_i n x F_t and
-    // r_j n x F_t (subtracted from both), the new history.
-    alignas(64) double fo[D][W], ti[S][W], tj[S][W], xo[D][W], ov[W], rm[W];
-    T ft_n[S];
+    // Results: the force on i, the torques r_i n x F_t and r_j n x F_t (subtracted from
+    // both), the new history.
+    T ft_n[S], fo_l[D], ti_l[S], tj_l[S];
     if constexpr (D == 2) ft_n[0] = c.n[0] * c.ft[1] - c.n[1] * c.ft[0];
     else {
       ft_n[0] = c.n[1] * c.ft[2] - c.n[2] * c.ft[1];
       ft_n[1] = c.n[2] * c.ft[0] - c.n[0] * c.ft[2];
       ft_n[2] = c.n[0] * c.ft[1] - c.n[1] * c.ft[0];
     }
-    auto store = [](const T& v, double* p) {
-      if constexpr (std::is_same_v<T, double>) *p = v;
-      else v.copy_to(p, lanes::stdx::vector_aligned);
-    };
-    for (int a = 0; a < D; ++a) {
-      store(c.fn * c.n[a] + c.ft[a], fo[a]);
-      store(c.xi[a], xo[a]);
-    }
-    [[maybe_unused]] alignas(64) double tn[S][W];
+    for (int a = 0; a < D; ++a) fo_l[a] = c.fn * c.n[a] + c.ft[a];
     if constexpr (Law::frictional)
       for (int a = 0; a < S; ++a) {
-        store(ri * ft_n[a], ti[a]);
-        store(rj * ft_n[a], tj[a]);
-        if constexpr (Sleep) store(ft_n[a], tn[a]);
+        ti_l[a] = ri * ft_n[a];
+        tj_l[a] = rj * ft_n[a];
       }
     const double frac = opt_.max_overlap_fraction;
     const T rmin = lanes::min(ri, rj);
     // The overlap guard looks at single contacts only when some lane is past the limit.
     const bool deep = lanes::any(c.overlap > T(frac) * rmin);
-    store(c.overlap, ov);
-    store(rmin, rm);
-    if constexpr (k_whole_record_gather<T, W> && Accumulate && !Sleep) {
-      scatter4<Full>(b, count, fo, ti, tj, xo, ov, rm, deep);
+    if constexpr (k_whole_records<T, W> && Accumulate && !Sleep) {
+      scatter4<Full>(b, count, fo_l, ti_l, tj_l, c.xi, c.overlap, rmin, deep);
       return;
     }
+    // Element by element: through staging arrays to each contact.
+    alignas(64) double fo[D][W], ti[S][W], tj[S][W], xo[D][W], ov[W], rm[W];
+    auto store = [](const T& v, double* p) {
+      if constexpr (std::is_same_v<T, double>) *p = v;
+      else v.copy_to(p, lanes::stdx::vector_aligned);
+    };
+    for (int a = 0; a < D; ++a) {
+      store(fo_l[a], fo[a]);
+      store(c.xi[a], xo[a]);
+    }
+    [[maybe_unused]] alignas(64) double tn[S][W];
+    if constexpr (Law::frictional)
+      for (int a = 0; a < S; ++a) {
+        store(ti_l[a], ti[a]);
+        store(tj_l[a], tj[a]);
+        if constexpr (Sleep) store(ft_n[a], tn[a]);
+      }
+    store(c.overlap, ov);
+    store(rmin, rm);
     Vec<D>* __restrict of = Accumulate ? nullptr : out_f_.data();
     Spin<D>* __restrict ot = Law::frictional && !Accumulate ? out_t_.data() : nullptr;
     Vec<D>* __restrict fp = p_.f.data();
