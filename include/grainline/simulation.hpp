@@ -1260,11 +1260,6 @@ class Simulation {
   template <bool Periodic, bool Ledger, bool Sleep>
   void pair_forces(double dt) {
     const ImageShiftsT shifts(opt_.domain);
-    // The shifts as four doubles each, for the whole-vector gather (the fourth is 0).
-    alignas(32) double shift4[ImageShiftsT::count][4] = {};
-    if constexpr (Periodic)
-      for (int c = 0; c < ImageShiftsT::count; ++c)
-        for (int a = 0; a < D; ++a) shift4[c][a] = shifts.shift[c][a];
     // Ledger runs one lane at a time (it needs per-contact energies); same arithmetic.
     constexpr int W = Ledger ? 1 : lanes::k_width;
     using T = std::conditional_t<Ledger, double, lanes::Batch>;
@@ -1354,8 +1349,8 @@ class Simulation {
       // Full batches with the lane count known at compile time (the write-back loops
       // unroll without a test per lane), then the short last one.
       std::size_t b = 0;
-      for (; b + W <= nc; b += W) evaluate_batch<T, W, Periodic, Ledger, Sleep, true, true>(b, W, shifts, shift4, dt);
-      if (b < nc) evaluate_batch<T, W, Periodic, Ledger, Sleep, true, false>(b, nc - b, shifts, shift4, dt);
+      for (; b + W <= nc; b += W) evaluate_batch<T, W, Periodic, Ledger, Sleep, true, true>(b, W, shifts, dt);
+      if (b < nc) evaluate_batch<T, W, Periodic, Ledger, Sleep, true, false>(b, nc - b, shifts, dt);
       return;
     }
     out_f_.resize(nc);
@@ -1367,7 +1362,7 @@ class Simulation {
 #endif
     for (std::int64_t bb = 0; bb < nb; ++bb) {
       const std::size_t b = static_cast<std::size_t>(bb) * W;
-      evaluate_batch<T, W, Periodic, Ledger, Sleep, false, false>(b, std::min<std::size_t>(W, nc - b), shifts, shift4, dt);
+      evaluate_batch<T, W, Periodic, Ledger, Sleep, false, false>(b, std::min<std::size_t>(W, nc - b), shifts, dt);
     }
     auto* __restrict f = p_.f.data();
     auto* __restrict tq = p_.torque.data();
@@ -1404,7 +1399,7 @@ class Simulation {
   // 4 x 4 transposes into the lanes. The same operations in the same order as the
   // element-wise gather, so the same bits.
   template <bool Periodic>
-  GRAINLINE_INLINE void gather4(std::size_t b, const double (*shift4)[4], BatchGeometry<lanes::Batch>& g,
+  GRAINLINE_INLINE void gather4(std::size_t b, const ImageShiftsT& shifts, BatchGeometry<lanes::Batch>& g,
                                 contact::LaneContact<lanes::Batch, D>& c) const {
     using T = lanes::Batch;
     namespace x86 = lanes::x86;
@@ -1428,7 +1423,7 @@ class Simulation {
       const __m256d Pi = _mm256_load_pd(pk + where_len * i);
       pj[l] = pk + where_len * j;
       __m256d d = _mm256_sub_pd(Pi, _mm256_load_pd(pj[l]));
-      if constexpr (Periodic) d = _mm256_sub_pd(d, _mm256_load_pd(shift4[image[q]]));
+      if constexpr (Periodic) d = _mm256_sub_pd(d, _mm256_load_pd(shifts.padded[image[q]]));
       e[l] = _mm256_blend_pd(d, Pi, 1 << r_lane);  // x_i - x_j, r_i
       const double* mi = mo + motion_len * i;
       const double* mj = mo + motion_len * j;
@@ -1537,7 +1532,7 @@ class Simulation {
   }
 #else
   template <bool Periodic>
-  void gather4(std::size_t, const double (*)[4], BatchGeometry<lanes::Batch>&,
+  void gather4(std::size_t, const ImageShiftsT&, BatchGeometry<lanes::Batch>&,
                contact::LaneContact<lanes::Batch, D>&) const {}
   template <bool Full, class B, class Sp>
   void scatter4(std::size_t, std::size_t, const B&, const Sp&, const Sp&, const B&, const lanes::Batch&,
@@ -1547,8 +1542,7 @@ class Simulation {
   // Contacts b .. b+count-1 of slots_ in the lanes of T (count <= W; missing lanes read
   // the padding copies of the last contact and are not written back).
   template <class T, int W, bool Periodic, bool Ledger, bool Sleep, bool Accumulate, bool Full>
-  GRAINLINE_INLINE void evaluate_batch(std::size_t b, std::size_t count_, const ImageShiftsT& shifts,
-                                       const double (*shift4)[4], double dt) {
+  GRAINLINE_INLINE void evaluate_batch(std::size_t b, std::size_t count_, const ImageShiftsT& shifts, double dt) {
     const std::size_t count = Full ? W : count_;
     constexpr int S = contact::LaneContact<T, D>::spin_dim;
     const std::uint32_t* __restrict slots = slots_.data();
@@ -1558,7 +1552,7 @@ class Simulation {
     BatchGeometry<T> g;
     contact::LaneContact<T, D> c;
     if constexpr (k_whole_records<T, W>) {
-      gather4<Periodic>(b, shift4, g, c);
+      gather4<Periodic>(b, shifts, g, c);
     } else {
       // Element by element: each contact's values to its lane of a staging array.
       alignas(64) double dx[D][W], vr[D][W], wr[S][W], ra[W], rb[W], cn[W], ct[W], re[W], xi[D][W];

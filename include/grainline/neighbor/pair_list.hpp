@@ -17,6 +17,8 @@ template <int D>
 struct ImageShifts {
   static constexpr int count = D == 2 ? 9 : 27;
   std::array<Vec<D>, count> shift{};
+  // The same shifts as four doubles each (the rest 0), for whole-vector loads.
+  alignas(32) double padded[count][4] = {};
 
   explicit ImageShifts(const Domain<D>& dom = {}) {
     for (int c = 0; c < count; ++c) {
@@ -29,6 +31,7 @@ struct ImageShifts {
         s[k] = digit == 1 ? L : (digit == 2 ? -L : 0.0);
       }
       shift[c] = s;
+      for (int k = 0; k < D; ++k) padded[c][k] = s[k];
     }
   }
   static int digit_code(int axis, int offset) {  // offset in {-1, 0, +1}
