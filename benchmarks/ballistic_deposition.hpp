@@ -14,7 +14,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "grainline/analysis/contact_network.hpp"
+#include "grainline/network/contact_network.hpp"
 #include "grainline/core/constants.hpp"
 #include "grainline/core/error.hpp"
 #include "grainline/core/rng.hpp"

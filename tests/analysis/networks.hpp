@@ -8,7 +8,7 @@
 #include <utility>
 #include <vector>
 
-#include "grainline/analysis/contact_network.hpp"
+#include "grainline/network/contact_network.hpp"
 #include "grainline/core/rng.hpp"
 #include "grainline/core/role.hpp"
 #include "grainline/core/vec.hpp"

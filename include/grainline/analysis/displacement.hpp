@@ -11,7 +11,7 @@
 #include <numeric>
 #include <vector>
 
-#include "grainline/analysis/contact_network.hpp"
+#include "grainline/network/contact_network.hpp"
 #include "grainline/core/error.hpp"
 #include "grainline/core/vec.hpp"
 

@@ -28,7 +28,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "grainline/analysis/contact_network.hpp"
+#include "grainline/network/contact_network.hpp"
 #include "grainline/analysis/gravity_frame.hpp"
 #include "grainline/analysis/random_walk.hpp"
 #include "grainline/core/constants.hpp"

@@ -5,7 +5,7 @@
 // PileEnsemble and SiloEnsemble differ only in their coordinates and profiles.
 #include <span>
 
-#include "grainline/analysis/contact_network.hpp"
+#include "grainline/network/contact_network.hpp"
 #include "grainline/analysis/displacement.hpp"
 #include "grainline/analysis/field.hpp"
 #include "grainline/analysis/r_vector.hpp"

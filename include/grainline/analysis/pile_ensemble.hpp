@@ -12,7 +12,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "grainline/analysis/contact_network.hpp"
+#include "grainline/network/contact_network.hpp"
 #include "grainline/analysis/displacement.hpp"
 #include "grainline/analysis/field.hpp"
 #include "grainline/analysis/network_fields.hpp"

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <vector>
 
-#include "grainline/analysis/contact_network.hpp"
+#include "grainline/network/contact_network.hpp"
 #include "grainline/analysis/profiles.hpp"
 #include "grainline/core/constants.hpp"
 #include "grainline/core/error.hpp"

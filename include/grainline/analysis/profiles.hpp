@@ -18,7 +18,7 @@
 #include <utility>
 #include <vector>
 
-#include "grainline/analysis/contact_network.hpp"
+#include "grainline/network/contact_network.hpp"
 #include "grainline/analysis/gravity_frame.hpp"
 #include "grainline/core/constants.hpp"
 #include "grainline/core/error.hpp"

@@ -9,7 +9,7 @@
 #include <span>
 #include <vector>
 
-#include "grainline/analysis/contact_network.hpp"
+#include "grainline/network/contact_network.hpp"
 #include "grainline/core/error.hpp"
 #include "grainline/core/role.hpp"
 #include "grainline/core/vec.hpp"

@@ -22,7 +22,7 @@
 #include <thread>
 #include <vector>
 
-#include "grainline/analysis/contact_network.hpp"
+#include "grainline/network/contact_network.hpp"
 #include "grainline/core/error.hpp"
 #include "grainline/core/rng.hpp"
 #include "grainline/core/role.hpp"

@@ -32,7 +32,7 @@
 #include <system_error>
 #include <type_traits>
 
-#include "grainline/analysis/contact_network.hpp"
+#include "grainline/network/contact_network.hpp"
 #include "grainline/analysis/displacement.hpp"
 #include "grainline/analysis/field.hpp"
 #include "grainline/analysis/r_vector.hpp"

@@ -38,7 +38,7 @@
 #include <utility>
 #include <vector>
 
-#include "grainline/analysis/contact_network.hpp"
+#include "grainline/network/contact_network.hpp"
 #include "grainline/core/constants.hpp"
 #include "grainline/core/error.hpp"
 #include "grainline/core/role.hpp"

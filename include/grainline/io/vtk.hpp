@@ -8,7 +8,7 @@
 #include <ostream>
 #include <string>
 
-#include "grainline/analysis/contact_network.hpp"
+#include "grainline/network/contact_network.hpp"
 #include "grainline/analysis/displacement.hpp"
 #include "grainline/analysis/r_vector.hpp"
 #include "grainline/core/error.hpp"

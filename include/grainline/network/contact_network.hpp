@@ -1,7 +1,8 @@
 #pragma once
 // The one currency of the analysis (DESIGN.md): a static packing as particles and
 // contacts. The engine produces it (Simulation::network()), LAMMPS dumps produce it
-// (io/lammps_dump.hpp), and every analysis reads only this.
+// (io/lammps_dump.hpp), and every analysis reads only this. It sits below both the
+// engine and the analysis, so it includes nothing but core/.
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -10,7 +11,7 @@
 #include "grainline/core/role.hpp"
 #include "grainline/core/vec.hpp"
 
-namespace grainline::analysis {
+namespace grainline::network {
 
 /// A flat, infinite wall of the packing (smooth silo walls, a flat floor).
 template <int D>
@@ -103,4 +104,12 @@ struct ContactNetwork {
   }
 };
 
+}  // namespace grainline::network
+
+namespace grainline::analysis {
+// The analysis names the network as its own input (analysis::ContactNetwork<D>, as before
+// the network had a module of its own).
+using network::ContactNetwork;
+using network::NetworkContact;
+using network::NetworkPlane;
 }  // namespace grainline::analysis
