@@ -35,8 +35,8 @@ void load(Sim& sim, const bench::LammpsState& st, bool base_type2) {
     }
     const Role role = base_type2 && a.type == 2 ? Role::base : Role::bulk;
     const std::size_t i = sim.add_particle_with_mass(x, a.radius, sphere_mass(a.radius, a.density), role, v);
-    if constexpr (D == 2) sim.particles_mut().w[i] = a.w[2];
-    else sim.particles_mut().w[i] = Vec3(a.w[0], a.w[1], a.w[2]);
+    if constexpr (D == 2) sim.set_spin(i, a.w[2]);
+    else sim.set_spin(i, Vec3(a.w[0], a.w[1], a.w[2]));
   }
 }
 

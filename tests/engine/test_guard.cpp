@@ -70,7 +70,7 @@ TEST_CASE("guard: the same column is stable at dt = t_c/50 and comes to rest") {
   CHECK(sim.kinetic_energy() / 20 < 1e-12);
 }
 
-TEST_CASE("guard: a NaN velocity is reported with the particle, not propagated") {
+TEST_CASE("guard: a NaN velocity set by hand is reported with the particle, not propagated") {
   Simulation<3> sim(HookeHistory(k_p), k_tc / 50);
   sim.add_particle(Vec3(0, 0, 0), 0.005);
   sim.add_particle(Vec3(0.1, 0, 0), 0.005);

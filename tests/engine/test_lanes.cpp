@@ -1,6 +1,6 @@
 // The pair contacts are evaluated in SIMD batches (with AVX: records read as whole vectors
-// and transposed into lanes, forces transposed back); with the energy ledger on they are
-// evaluated one contact at a time in plain doubles. Both must be the same arithmetic, so
+// and transposed into lanes, forces transposed back); with options.batching = scalar, or
+// with the energy ledger on, they are evaluated one contact at a time in plain doubles. Both must be the same arithmetic, so
 // the same trajectory to the last bit: any slip in the gather or the write-back (a lane
 // mixed up, a shift, a torque sign, a history written to the wrong pair) shows here.
 #include <doctest/doctest.h>
@@ -14,10 +14,13 @@ namespace {
 // A dense, jostling polydisperse gas in a box (walls) or, with `periodic`, in a box
 // periodic along every axis but the vertical, run long enough for contacts to load,
 // slide and open.
+enum class Path { simd, scalar, ledger };
+
 template <int D, class Law>
-std::vector<Vec<D>> run(const contact::ContactParams& p, bool ledger, bool periodic) {
+std::vector<Vec<D>> run(const contact::ContactParams& p, Path path, bool periodic) {
   SimulationOptions<D> o;
-  o.track_energy = ledger;
+  o.track_energy = path == Path::ledger;
+  o.batching = path == Path::scalar ? ContactBatching::scalar : ContactBatching::simd;
   const int n = D == 2 ? 16 : 7;
   const double L = n * 1.3 * 0.01;
   if (periodic) {
@@ -41,9 +44,10 @@ template <int D, class Law>
 void check_law(const contact::ContactParams& p) {
   for (bool periodic : {false, true}) {
     CAPTURE(periodic);
-    const auto batched = run<D, Law>(p, false, periodic);
-    const auto single = run<D, Law>(p, true, periodic);
-    CHECK(batched == single);
+    const auto batched = run<D, Law>(p, Path::simd, periodic);
+    // The lane width chosen directly, and the ledger's path (which must also be one lane).
+    CHECK(batched == run<D, Law>(p, Path::scalar, periodic));
+    CHECK(batched == run<D, Law>(p, Path::ledger, periodic));
   }
 }
 

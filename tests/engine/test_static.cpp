@@ -71,8 +71,8 @@ TEST_CASE("2D equals 3D confined to a plane: frictional oblique collision with s
   s2.add_particle(Vec2(0.0125, 0.004), r2, Role::bulk, Vec2(-0.5, 0.1));
   s3.add_particle(Vec3(0, 0, 0), r1, Role::bulk, Vec3(1.0, 0.3, 0));
   s3.add_particle(Vec3(0.0125, 0.004, 0), r2, Role::bulk, Vec3(-0.5, 0.1, 0));
-  s2.particles_mut().w[0] = 40.0;
-  s3.particles_mut().w[0] = Vec3(0, 0, 40.0);
+  s2.set_spin(0, 40.0);
+  s3.set_spin(0, Vec3(0, 0, 40.0));
   s2.run(3000);
   s3.run(3000);
   const auto& a = s2.particles();

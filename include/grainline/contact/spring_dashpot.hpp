@@ -42,6 +42,10 @@ struct HertzSpring {
 template <int D>
 struct TangentialHistory {
   Vec<D> xi = Vec<D>::Zero();
+  /// Components (the engine moves them into SIMD lanes and checkpoints without naming them).
+  static constexpr int k_components = D;
+  double operator[](int a) const { return xi[a]; }
+  double& operator[](int a) { return xi[a]; }
   bool is_zero() const { return xi.isZero(0.0); }
   /// The same contact seen from the other particle (i <-> j): xi changes sign.
   TangentialHistory mirrored() const { return {-xi}; }
@@ -49,6 +53,7 @@ struct TangentialHistory {
 
 /// State of a frictionless contact: nothing (an empty type; storage is skipped).
 struct NoHistory {
+  static constexpr int k_components = 0;
   bool is_zero() const { return true; }
   NoHistory mirrored() const { return {}; }
 };
@@ -130,6 +135,8 @@ class SpringDashpot {
   using State = typename Friction::template State<D>;
   using Coefficients = PairCoefficients<Spring::needs_r_eff>;
   static constexpr bool frictional = Friction::frictional;
+  /// Whether the pair coefficients carry R_eff (the kernel reads it: Hertz).
+  static constexpr bool needs_r_eff = Spring::needs_r_eff;
 
   SpringDashpot() : SpringDashpot(ContactParams::paper_default()) {}
   explicit SpringDashpot(const ContactParams& p) : p_(p) {
@@ -210,25 +217,14 @@ class SpringDashpot {
     if constexpr (Friction::frictional)
       for (int a = 0; a < D; ++a) x.xi[a] = s.xi[a];
     [[maybe_unused]] double u_before = 0;
-    if constexpr (Ledger && Friction::frictional)
-      u_before = 0.5 * Spring::scale(k.overlap, x.r_eff) * p_.kt * s.xi.squaredNorm();
+    if constexpr (Ledger) u_before = tangential_spring_energy<D>(x);
     kernel<double, D>(x, dt);
     ContactForce<D> out;
     out.fn = x.fn;
     for (int a = 0; a < D; ++a) out.ft[a] = x.ft[a];
     if constexpr (Friction::frictional)
       for (int a = 0; a < D; ++a) s.xi[a] = x.xi[a];
-    if constexpr (Ledger) {
-      const double scale = Spring::scale(k.overlap, x.r_eff);
-      const double vn = k.v_rel.dot(k.n);
-      ledger->normal_dashpot += scale * c.cn * vn * vn * dt;
-      if constexpr (Friction::frictional) {
-        const double u_after = 0.5 * scale * p_.kt * s.xi.squaredNorm();
-        double pw = 0;
-        for (int a = 0; a < D; ++a) pw += x.ft[a] * x.vtr[a];
-        ledger->tangential += -pw * dt - (u_after - u_before);
-      }
-    }
+    if constexpr (Ledger) book_dissipation<D>(x, u_before, dt, *ledger);
     return out;
   }
 
@@ -290,6 +286,35 @@ class SpringDashpot {
       }
     } else {
       for (int a = 0; a < D; ++a) c.ft[a] = c.vtr[a] = T(0.0);
+    }
+  }
+
+  /// Energy in the tangential spring of a contact (0 without friction), from its history.
+  template <int D>
+  double tangential_spring_energy(const LaneContact<double, D>& c) const {
+    if constexpr (Friction::frictional) {
+      double xi2 = 0;
+      for (int a = 0; a < D; ++a) xi2 += c.xi[a] * c.xi[a];
+      return 0.5 * Spring::scale(c.overlap, c.r_eff) * p_.kt * xi2;
+    } else {
+      (void)c;
+      return 0.0;
+    }
+  }
+
+  /// The energy ledger of one evaluated contact over a step dt: the normal dashpot's
+  /// s c_n v_n^2 dt, and what the tangential dashpot and the slider took: the work -F_t.v_tr
+  /// dt less what went into the tangential spring (u_before: its energy before the step).
+  template <int D>
+  void book_dissipation(const LaneContact<double, D>& c, double u_before, double dt, DissipationLedger& l) const {
+    double vn = 0;
+    for (int a = 0; a < D; ++a) vn += c.v[a] * c.n[a];
+    const double scale = Spring::scale(c.overlap, c.r_eff);
+    l.normal_dashpot += scale * c.cn * vn * vn * dt;
+    if constexpr (Friction::frictional) {
+      double pw = 0;
+      for (int a = 0; a < D; ++a) pw += c.ft[a] * c.vtr[a];
+      l.tangential += -pw * dt - (tangential_spring_energy<D>(c) - u_before);
     }
   }
 

@@ -11,6 +11,9 @@ enum class Role : std::uint8_t { bulk = 0, base = 1, wall = 2 };
 
 inline constexpr bool is_boundary(Role r) { return r != Role::bulk; }
 
+/// False for a byte that is none of the roles (a damaged or crafted file).
+inline constexpr bool valid_role(Role r) { return r == Role::bulk || r == Role::base || r == Role::wall; }
+
 inline constexpr std::string_view to_string(Role r) {
   switch (r) {
     case Role::bulk: return "bulk";

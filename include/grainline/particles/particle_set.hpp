@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <numeric>
+#include <utility>
 #include <vector>
 
 #include "grainline/core/constants.hpp"
@@ -71,20 +72,30 @@ class ParticleSet {
     return x.size() - 1;
   }
 
+  /// Calls f(name, array) for every per-particle array, in one fixed order: the one list
+  /// of the fields, used to reorder, save and load them (add a field here and nowhere else).
+  template <class Visit>
+  void for_each_array(Visit&& visit) {
+    visit("x", x), visit("v", v), visit("w", w), visit("f", f), visit("torque", torque), visit("radius", radius),
+        visit("mass", mass), visit("inv_mass", inv_mass), visit("inv_inertia", inv_inertia), visit("role", role),
+        visit("id", id), visit("insert_time", insert_time);
+  }
+  template <class Visit>
+  void for_each_array(Visit&& visit) const {
+    const_cast<ParticleSet*>(this)->for_each_array(
+        [&](const char* name, auto& a) { visit(name, std::as_const(a)); });
+  }
+
+  /// Whether every array has size() entries.
+  bool for_each_array_sizes_match() const {
+    bool ok = true;
+    for_each_array([&](const char*, const auto& a) { ok = ok && a.size() == size(); });
+    return ok;
+  }
+
   /// Keeps particle old_index[k] at position k, for all k (a permutation or a subset).
   void reorder(const std::vector<std::uint32_t>& old_index) {
-    gather(x, old_index);
-    gather(v, old_index);
-    gather(w, old_index);
-    gather(f, old_index);
-    gather(torque, old_index);
-    gather(radius, old_index);
-    gather(mass, old_index);
-    gather(inv_mass, old_index);
-    gather(inv_inertia, old_index);
-    gather(role, old_index);
-    gather(id, old_index);
-    gather(insert_time, old_index);
+    for_each_array([&](const char*, auto& a) { gather(a, old_index); });
   }
 
   double kinetic_energy() const {

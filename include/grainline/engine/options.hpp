@@ -1,0 +1,109 @@
+#pragma once
+// What a simulation is told (SimulationOptions, SleepOptions, the neighbour method) and
+// what it reports besides its state (EnergyReport, RemovedCount). Plain values: every
+// engine part reads them, none of them depends on the engine.
+#include <cstdint>
+
+#include "grainline/boundary/domain.hpp"
+#include "grainline/core/constants.hpp"
+#include "grainline/core/vec.hpp"
+#include "grainline/particles/particle_set.hpp"
+
+namespace grainline {
+
+enum class NeighborMethod : std::uint8_t { cell_list, kd_tree };
+
+inline const char* to_string(NeighborMethod m) {
+  return m == NeighborMethod::cell_list ? "cell-list" : "kd-tree";
+}
+
+/// How pair contacts are evaluated: in batches of the build's SIMD width (the default), or
+/// one at a time in plain doubles. The kernel is branch-free, so both give the same bits
+/// (tests/engine/test_lanes.cpp checks it); `scalar` exists for that check and to profile
+/// the law without the batch gather. The energy ledger always runs one at a time.
+enum class ContactBatching : std::uint8_t { simd, scalar };
+
+/// Skipping settled work (off by default: it changes the result a little, and by how
+/// much is measured in docs/speed-accuracy.md). A mobile particle that has been quiet
+/// (|v| and R|w| below `speed`) for `quiet_time`, while all its contact partners were
+/// quiet too, goes to sleep: it is held still, and a contact between two sleepers (or a
+/// sleeper and a fixed particle) keeps the force it had instead of being evaluated. Only a
+/// particle whose net force is below `wake_force` times its weight may sleep, and a
+/// sleeper wakes as soon as a contact partner moves faster than `speed` or its net force
+/// exceeds that bound again.
+struct SleepOptions {
+  bool enabled = false;
+  double speed = 1e-4;       // m/s
+  double quiet_time = 0.02;  // s
+  double wake_force = 0.01;  // fraction of the particle's weight; also the balance needed to sleep
+};
+
+/// Settings of a simulation. Every default is the paper's or LAMMPS's unless noted.
+template <int D>
+struct SimulationOptions {
+  Vec<D> gravity = -k_standard_gravity * up<D>();
+  double skin = 0.1 * k_paper_diameter;  // Verlet skin, m (LAMMPS `neighbor 0.1 d_p bin`)
+  NeighborMethod neighbor = NeighborMethod::cell_list;
+  Domain<D> domain{};
+  double density = k_paper_density;      // kg/m^3, for add_particle without a mass
+  Shape2D shape2d = Shape2D::sphere;     // the paper's spheres in a plane
+  /// Spatial sort of particles (by cell) every this many neighbour rebuilds; 0 = never.
+  std::uint32_t sort_every_rebuilds = 50;
+
+  // Stability guard.
+  /// Refuse dt above this fraction of the one-contact stability limit 2/omega. Not 1: a
+  /// grain with many contacts has faster modes than one contact, and the stability map
+  /// (docs/speed-accuracy.md, study 2) shows columns and pours going unstable at
+  /// 0.43-0.48 t_c, below the one-contact limit 0.634 t_c, often without a run-time
+  /// symptom the guard could catch. 0.65 x 0.634 = 0.41 t_c refuses that band; the
+  /// paper's t_c/50 is 20 times inside. Set 1 to reach the one-contact limit at your risk.
+  double max_dt_fraction_of_limit = 0.65;
+  /// Impact speed used to size the Hertz stiffness in the dt check, m/s.
+  double hertz_impact_speed = 5.0;
+  /// A run stops with an error if an overlap exceeds this fraction of the smaller radius.
+  double max_overlap_fraction = 0.5;
+  /// Check the mechanical energy every this many steps (0 = never) ...
+  std::uint64_t energy_check_every = 1000;
+  /// ... and fail if it grew by more than this fraction of its natural scale.
+  double energy_growth_tolerance = 0.25;
+  /// New particles may not overlap anything by more than this fraction of their radius.
+  double insertion_overlap_tolerance = 1e-9;
+  bool check_insertion_overlap = true;
+
+  /// Keep an energy ledger (dashpot and friction dissipation); costs a few flops per contact.
+  bool track_energy = false;
+
+  /// Threads for the contact forces of this one run (OpenMP; 1 = serial). The result is
+  /// the same bits for every thread count: contacts are found and evaluated in parallel,
+  /// but their forces are added to the particles in one fixed order.
+  int threads = 1;
+
+  ContactBatching batching = ContactBatching::simd;
+
+  SleepOptions sleep{};
+};
+
+/// Energy of the system now, and what the ledger says was dissipated (J).
+struct EnergyReport {
+  double kinetic_translational = 0;
+  double kinetic_rotational = 0;
+  double potential = 0;        // -sum m g.x over mobile particles (reference: x = 0)
+  double elastic = 0;          // springs of all contacts
+  double dissipated_normal = 0;      // ledger: normal dashpots (0 if not tracked)
+  double dissipated_tangential = 0;  // ledger: tangential dashpots and sliders
+  /// Mechanical energy carried out by removed particles (leavers and remove_particles_if):
+  /// always tracked, so the balance holds in open domains too.
+  double removed = 0;
+  double mechanical() const { return kinetic_translational + kinetic_rotational + potential + elastic; }
+  double kinetic() const { return kinetic_translational + kinetic_rotational; }
+  double total_with_dissipation() const { return mechanical() + dissipated_normal + dissipated_tangential + removed; }
+};
+
+/// Counts of particles that left the domain, by role (never silently lost).
+struct RemovedCount {
+  std::uint64_t total = 0;
+  double mass = 0;
+};
+
+
+}  // namespace grainline

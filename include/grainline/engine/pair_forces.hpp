@@ -1,0 +1,363 @@
+#pragma once
+// Internal to the engine (Simulation); not a public interface.
+//
+// The pair-force loop, written once over a contact law's kernel (Law::kernel<T, D>, T =
+// double or a batch of SIMD lanes), in three passes:
+//   1. find the pairs in contact (and reset the histories of those that are not),
+//   2. evaluate the contacts in batches of lanes (each writes only its own output slot
+//      and its own history, so batches could run on any thread),
+//   3. add the forces to the particles in pair order (one fixed summation order).
+// The kernel is branch-free, so a lane computes exactly what a scalar would: every lane
+// width, thread count and instruction set gives the same bits.
+#include <algorithm>
+#include <cstdint>
+#include <type_traits>
+#include <vector>
+
+#if defined(_OPENMP)
+#include <omp.h>
+#endif
+
+#include "grainline/contact/lanes.hpp"
+#include "grainline/contact/spring_dashpot.hpp"
+#include "grainline/engine/batch.hpp"
+#include "grainline/engine/contact_store.hpp"
+#include "grainline/engine/records.hpp"
+#include "grainline/engine/sleep.hpp"
+#include "grainline/neighbor/pair_list.hpp"
+#include "grainline/particles/particle_set.hpp"
+
+namespace grainline::engine {
+
+/// The deepest overlap of a force pass, relative to the smaller radius, and who made it.
+struct OverlapWatch {
+  double worst = 0;
+  std::size_t i = 0, j = 0;  // j >= particles: a plane wall
+  void note(double ratio, std::size_t a, std::size_t b) {
+    if (ratio > worst) {
+      worst = ratio;
+      i = a;
+      j = b;
+    }
+  }
+};
+
+/// What one pass reads and writes: the engine's parts, by reference.
+template <int D, class Law>
+struct PairPass {
+  ParticleSet<D>& p;
+  ContactStore<D, Law>& store;
+  SleepTracker<D>& sleep;
+  const Law& law;
+  const neighbor::ImageShifts<D>& shifts;
+  double dt;                    // 0: evaluate without advancing the histories
+  double max_overlap_fraction;  // overlaps above this share of the smaller radius are noted
+  int threads;
+  contact::DissipationLedger& ledger;
+  OverlapWatch& overlap;
+};
+
+template <int D, class Law>
+class PairForceLoop {
+ public:
+  using State = typename Law::template State<D>;
+  static constexpr bool k_has_state = !std::is_empty_v<State>;
+
+  /// The particle records the loop reads (refreshed by the engine's drift pass).
+  std::vector<Where<D>> where;
+  std::vector<Motion<D>> motion;
+
+  /// Calls f(ContactSlot) for every contact evaluated at the last pass.
+  template <class F>
+  void for_each_evaluated(const ContactStore<D, Law>& store, F&& f) const {
+    for (std::size_t k = 0; k < slot_count_; ++k) f(pair_at(store, slots_[k]));
+  }
+
+  /// One pass over the pair list: adds every pair contact's force and torques to the
+  /// particles, advances (dt > 0) or keeps (dt = 0) the histories, and returns the
+  /// number of contacts (evaluated and reused). W lanes a batch: 1 (plain doubles; the
+  /// ledger needs per-contact energies) or lanes::k_width.
+  template <bool Periodic, bool Ledger, bool Sleep, int W>
+  std::size_t run(PairPass<D, Law>& cx) {
+    static_assert(W == 1 || W == lanes::k_width, "a batch is one contact or the build's SIMD width");
+    static_assert(!Ledger || W == 1, "the ledger books contacts one at a time");
+    const std::size_t nc = find_contacts<Periodic, Ledger, Sleep, W>(cx);
+    evaluate_contacts<Periodic, Ledger, Sleep, W>(cx, nc);
+    return nc + cx.sleep.frozen_used;
+  }
+
+ private:
+  // Pass 1: the candidates in contact go to slots_ (padded for the last batch), the
+  // histories of the others are reset; contacts of two still particles reuse their force.
+  template <bool Periodic, bool Ledger, bool Sleep, int W>
+  std::size_t find_contacts(PairPass<D, Law>& cx) {
+    const neighbor::ImageShifts<D>& shifts = cx.shifts;
+    const Law& law = cx.law;
+    // W spare slots: the last batch is padded with copies of the last contact, so the
+    // gather needs no bounds test.
+    if (slots_.size() < cx.store.pairs.pair_count() + W) slots_.resize(cx.store.pairs.pair_count() + W);
+    cx.sleep.frozen_used = 0;
+    if constexpr (Sleep) cx.sleep.prepare(cx.store.pairs.pair_count(), Law::frictional);
+    std::uint32_t* __restrict slot = slots_.data();
+    std::size_t nc = 0;
+    // 3D without the ledger: the pairs out of contact are listed, reset after the search.
+    constexpr bool list_misses = k_has_state && !(Ledger || D == 2);
+    if (list_misses && misses_.size() < cx.store.pairs.pair_count() + 1) misses_.resize(cx.store.pairs.pair_count() + 1);
+    [[maybe_unused]] std::uint32_t* __restrict miss = misses_.data();
+    [[maybe_unused]] std::size_t nm = 0;
+    const Where<D>* __restrict pk = where.data();
+    const std::uint32_t* __restrict partner = cx.store.pairs.partner.data();
+    const std::uint8_t* __restrict image = Periodic ? cx.store.pairs.image.data() : nullptr;
+    // Hoisted: through cx.store.history the compiler reloads its base pointer after every store
+    // (10 % of this function's samples in 3D).
+    State* __restrict history = k_has_state ? cx.store.history.data() : nullptr;
+    // (Testing the candidates four at a time on transposed records cut the instructions by
+    // 10 % but not the time: measured, dropped.)
+    const std::uint32_t* __restrict row = cx.store.pairs.row.data();
+    const std::uint32_t n = static_cast<std::uint32_t>(cx.p.size());
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const Vec<D> xi = pk[i].x;
+      const double ri = pk[i].r;
+      for (std::uint32_t q = row[i]; q < row[i + 1]; ++q) {
+        const std::uint32_t j = partner[q];
+        Vec<D> dx = xi - pk[j].x;
+        if constexpr (Periodic) dx -= shifts.shift[image[q]];
+        const double rs = ri + pk[j].r;
+        const bool touching = dx.squaredNorm() < rs * rs;
+        if (Sleep && touching) {
+          // Two still particles (asleep or fixed): reuse the force they had.
+          if (cx.sleep.still(i, cx.p) && cx.sleep.still(j, cx.p) && cx.sleep.frozen_ok[q]) {
+            cx.p.f[i] += cx.sleep.frozen_f[q];
+            cx.p.f[j] -= cx.sleep.frozen_f[q];
+            if constexpr (Law::frictional) {
+              cx.p.torque[i] -= pk[i].r * cx.sleep.frozen_t[q];
+              cx.p.torque[j] -= pk[j].r * cx.sleep.frozen_t[q];
+            }
+            cx.sleep.note_frozen({i, j, q});
+            continue;
+          }
+          cx.sleep.frozen_ok[q] = 0;
+        }
+        // Measured on the benchmark scenes (docs/performance.md): branch-free pays in 3D
+        // (the branch: -18 %), the branch pays in 2D (branch-free: -33 %).
+        if constexpr (Ledger || D == 2) {
+          if (touching) slot[nc++] = q;
+          else if constexpr (k_has_state) {
+            // (Booked only with the ledger on: a running sum in memory is a chain of
+            // store-to-load waits through every pair out of contact.)
+            if constexpr (Ledger) cx.ledger.tangential += law.template released_energy<D>(history[q]);
+            history[q] = State{};
+          }
+        } else {
+          // Branch-free: always write the slot, count it only when touching; the pairs out
+          // of contact go to a second list, whose histories are reset after the loop (as
+          // LAMMPS does on separation). (Multiplying every history by `touching` here read
+          // and wrote 24 bytes a candidate: the list is 2-3 % faster, same bits.)
+          slot[nc] = q;
+          nc += touching;
+          if constexpr (list_misses) {
+            miss[nm] = q;
+            nm += !touching;
+          }
+        }
+      }
+    }
+    if constexpr (list_misses)
+      for (std::size_t k = 0; k < nm; ++k) history[miss[k]] = State{};
+    if (nc)
+      for (int l = 0; l < W; ++l) slot[nc + l] = slot[nc - 1];
+    slot_count_ = nc;
+    return nc;
+  }
+
+  // Passes 2 and 3: the contacts in batches of W lanes, forces added in contact order.
+  template <bool Periodic, bool Ledger, bool Sleep, int W>
+  void evaluate_contacts(PairPass<D, Law>& cx, std::size_t nc) {
+    using T = std::conditional_t<W == 1, double, lanes::Batch>;
+    // What every batch reads, as locals (through cx any store of a force could alias them,
+    // so the compiler would reload them batch after batch).
+    const Law law = cx.law;
+    const double dt = cx.dt, frac = cx.max_overlap_fraction;
+    const BatchArrays<D, Law> arrays = batch_arrays<Periodic>(cx);
+    if (cx.threads == 1 || Ledger) {
+      // One thread: each batch adds its forces right away, in contact order, which is the
+      // order of pass 3, so the bits are the same either way.
+      // Full batches with the lane count known at compile time (the write-back loops
+      // unroll without a test per lane), then the short last one.
+      std::size_t b = 0;
+      for (; b + W <= nc; b += W) evaluate_batch<T, W, Periodic, Ledger, Sleep, true, true>(cx, arrays, law, dt, frac, b, W);
+      if (b < nc) evaluate_batch<T, W, Periodic, Ledger, Sleep, true, false>(cx, arrays, law, dt, frac, b, nc - b);
+      return;
+    }
+    out_f_.resize(nc);
+    out_ov_.resize(nc);
+    if constexpr (Law::frictional) out_t_.resize(2 * nc);
+    const std::int64_t nb = static_cast<std::int64_t>((nc + W - 1) / W);
+#if defined(_OPENMP)
+#pragma omp parallel for schedule(static) num_threads(cx.threads)
+#endif
+    for (std::int64_t bb = 0; bb < nb; ++bb) {
+      const std::size_t b = static_cast<std::size_t>(bb) * W;
+      evaluate_batch<T, W, Periodic, Ledger, Sleep, false, false>(cx, arrays, law, dt, frac, b, std::min<std::size_t>(W, nc - b));
+    }
+    auto* __restrict f = cx.p.f.data();
+    auto* __restrict tq = cx.p.torque.data();
+    for (std::size_t k = 0; k < nc; ++k) {
+      const ContactSlot sl = pair_at(cx.store, slots_[k]);
+      f[sl.i] += out_f_[k];
+      f[sl.j] -= out_f_[k];
+      if constexpr (Law::frictional) {
+        tq[sl.i] -= out_t_[2 * k];
+        tq[sl.j] -= out_t_[2 * k + 1];
+      }
+      if (out_ov_[k] > frac) cx.overlap.note(out_ov_[k], sl.i, sl.j);
+    }
+  }
+
+  // Contacts b .. b+count-1 of slots_ in the lanes of T (count <= W; missing lanes read
+  // the padding copies of the last contact and are not written back).
+  template <class T, int W, bool Periodic, bool Ledger, bool Sleep, bool Accumulate, bool Full>
+  GRAINLINE_INLINE void evaluate_batch(PairPass<D, Law>& cx, const BatchArrays<D, Law>& arrays, const Law& law,
+                                       double dt, double frac, std::size_t b, std::size_t count_) {
+    const std::size_t count = Full ? W : count_;
+    constexpr int S = contact::LaneContact<T, D>::spin_dim;
+    const std::uint32_t* __restrict slots = arrays.slots;
+    const std::uint32_t* __restrict owner = arrays.owner;
+    const std::uint32_t* __restrict partner = arrays.partner;
+    State* __restrict state = arrays.history;
+    BatchGeometry<T, D> g;
+    contact::LaneContact<T, D> c;
+    if constexpr (k_whole_records<D, Law, T, W>) gather4<D, Law, Periodic>(arrays, b, cx.shifts, g, c);
+    else gather_elementwise<D, Law, T, W, Periodic>(arrays, b, cx.shifts, g, c);
+    T rsq = T(0.0);
+    for (int a = 0; a < D; ++a) rsq += g.dx[a] * g.dx[a];
+    const T r = lanes::sqrt(rsq);
+    const T rinv = T(1.0) / r;
+    for (int a = 0; a < D; ++a) c.n[a] = g.dx[a] * rinv;
+    const T ri = g.ri, rj = g.rj;
+    c.overlap = (ri + rj) - r;
+    [[maybe_unused]] double u_before = 0;
+    if constexpr (Ledger) u_before = law.template tangential_spring_energy<D>(c);
+    law.template kernel<T, D>(c, dt);
+    // Results: the force on i, the torques r_i n x F_t and r_j n x F_t (subtracted from
+    // both), the new history.
+    T ft_n[S], fo_l[D], ti_l[S], tj_l[S];
+    if constexpr (D == 2) ft_n[0] = c.n[0] * c.ft[1] - c.n[1] * c.ft[0];
+    else {
+      ft_n[0] = c.n[1] * c.ft[2] - c.n[2] * c.ft[1];
+      ft_n[1] = c.n[2] * c.ft[0] - c.n[0] * c.ft[2];
+      ft_n[2] = c.n[0] * c.ft[1] - c.n[1] * c.ft[0];
+    }
+    for (int a = 0; a < D; ++a) fo_l[a] = c.fn * c.n[a] + c.ft[a];
+    if constexpr (Law::frictional)
+      for (int a = 0; a < S; ++a) {
+        ti_l[a] = ri * ft_n[a];
+        tj_l[a] = rj * ft_n[a];
+      }
+    const T rmin = lanes::min(ri, rj);
+    // The overlap guard looks at single contacts only when some lane is past the limit.
+    const bool deep = lanes::any(c.overlap > T(frac) * rmin);
+    if constexpr (k_whole_records<D, Law, T, W> && Accumulate && !Sleep) {
+      scatter4<D, Law, Full>(arrays, b, count, fo_l, ti_l, tj_l, c.xi, c.overlap, rmin, deep, frac,
+                             [&](double ratio, std::uint32_t i, std::uint32_t j) { cx.overlap.note(ratio, i, j); });
+      return;
+    }
+    // Element by element: through staging arrays to each contact.
+    alignas(64) double fo[D][W], ti[S][W], tj[S][W], xo[D][W], ov[W], rm[W];
+    auto store = [](const T& v, double* p) {
+      if constexpr (std::is_same_v<T, double>) *p = v;
+      else v.copy_to(p, lanes::stdx::vector_aligned);
+    };
+    for (int a = 0; a < D; ++a) {
+      store(fo_l[a], fo[a]);
+      store(c.xi[a], xo[a]);
+    }
+    [[maybe_unused]] alignas(64) double tn[S][W];
+    if constexpr (Law::frictional)
+      for (int a = 0; a < S; ++a) {
+        store(ti_l[a], ti[a]);
+        store(tj_l[a], tj[a]);
+        if constexpr (Sleep) store(ft_n[a], tn[a]);
+      }
+    store(c.overlap, ov);
+    store(rmin, rm);
+    Vec<D>* __restrict of = Accumulate ? nullptr : out_f_.data();
+    Spin<D>* __restrict ot = Law::frictional && !Accumulate ? out_t_.data() : nullptr;
+    Vec<D>* __restrict fp = arrays.force;
+    Spin<D>* __restrict tp = arrays.torque;
+    for (std::size_t l = 0; l < count; ++l) {
+      const ContactSlot sl{owner[slots[b + l]], partner[slots[b + l]], slots[b + l]};
+      Vec<D> fv;
+      for (int a = 0; a < D; ++a) fv[a] = fo[a][l];
+      Spin<D> tvi, tvj;
+      if constexpr (D == 2) {
+        tvi = ti[0][l];
+        tvj = tj[0][l];
+      } else {
+        tvi = Vec3(ti[0][l], ti[1][l], ti[2][l]);
+        tvj = Vec3(tj[0][l], tj[1][l], tj[2][l]);
+      }
+      if constexpr (Sleep) {
+        if (cx.sleep.still(sl.i, cx.p) && cx.sleep.still(sl.j, cx.p)) {
+          cx.sleep.frozen_f[sl.q] = fv;
+          if constexpr (Law::frictional) {
+            if constexpr (D == 2) cx.sleep.frozen_t[sl.q] = tn[0][l];
+            else cx.sleep.frozen_t[sl.q] = Vec3(tn[0][l], tn[1][l], tn[2][l]);
+          }
+          cx.sleep.frozen_ok[sl.q] = 1;
+        }
+      }
+      if constexpr (Accumulate) {
+        fp[sl.i] += fv;
+        fp[sl.j] -= fv;
+        if constexpr (Law::frictional) {
+          tp[sl.i] -= tvi;
+          tp[sl.j] -= tvj;
+        }
+      } else {
+        of[b + l] = fv;
+        if constexpr (Law::frictional) {
+          ot[2 * (b + l)] = tvi;
+          ot[2 * (b + l) + 1] = tvj;
+        }
+      }
+      if constexpr (k_has_state)
+        for (int a = 0; a < D; ++a) state[sl.q][a] = xo[a][l];
+      if constexpr (Accumulate) {
+        if (deep && ov[l] > frac * rm[l]) cx.overlap.note(ov[l] / rm[l], sl.i, sl.j);
+      } else {
+        out_ov_[b + l] = ov[l] / rm[l];  // checked in the serial pass (no shared writes here)
+      }
+    }
+    if constexpr (Ledger) law.template book_dissipation<D>(c, u_before, dt, cx.ledger);
+  }
+
+  static ContactSlot pair_at(const ContactStore<D, Law>& store, std::uint32_t q) {
+    return {store.owner[q], store.pairs.partner[q], q};
+  }
+  template <bool Periodic>
+  BatchArrays<D, Law> batch_arrays(PairPass<D, Law>& cx) {
+    return {slots_.data(),
+            cx.store.owner.data(),
+            cx.store.pairs.partner.data(),
+            Periodic ? cx.store.pairs.image.data() : nullptr,
+            where.data(),
+            motion.data(),
+            cx.store.coef.data(),
+            k_has_state ? cx.store.history.data() : nullptr,
+            cx.p.f.data(),
+            cx.p.torque.data()};
+  }
+
+  // Pair index q of each contact of the pass (one word per contact: its i and j are
+  // owner[q] and partner[q]; writing the three of them cost 9 instructions a candidate).
+  std::vector<std::uint32_t> slots_;
+  std::vector<std::uint32_t> misses_;  // 3D: candidate pairs out of contact this pass
+  std::size_t slot_count_ = 0;         // contacts evaluated at the last pass
+  // Threads: each contact's results, added to the particles in contact order afterwards.
+  std::vector<Vec<D>> out_f_;       // force on i
+  std::vector<Spin<D>> out_t_;      // r_i n x F_t, r_j n x F_t
+  std::vector<double> out_ov_;      // overlap / smaller radius
+};
+
+}  // namespace grainline::engine
