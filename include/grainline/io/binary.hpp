@@ -2,6 +2,7 @@
 // Little binary archive for checkpoints: a header with magic, format version and payload
 // length, the payload, and an FNV-1a checksum of the payload. A truncated or corrupt file
 // is detected before anything is used, and the error says which.
+#include <atomic>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -10,6 +11,10 @@
 #include <string>
 #include <type_traits>
 #include <vector>
+
+#if __has_include(<unistd.h>)
+#include <unistd.h>
+#endif
 
 #include "grainline/core/error.hpp"
 #include "grainline/core/vec.hpp"
@@ -55,26 +60,51 @@ class BinaryWriter {
   }
   const std::vector<unsigned char>& bytes() const { return buf_; }
 
-  /// Writes header + payload + checksum; via a temporary file and rename, so an
-  /// interrupted write never leaves a half checkpoint under the final name.
+  /// Writes header + payload + checksum through a temporary file of its own (named after
+  /// the process and a counter, so two writers never share one), flushed to disk before
+  /// it is renamed over `path`: a crash or kill during a save leaves the previous file
+  /// whole, and a file under the final name is always complete.
   void save(const std::string& path, const std::string& magic, std::uint32_t version) const {
-    const std::string tmp = path + ".partial";
-    {
-      std::ofstream os(tmp, std::ios::binary | std::ios::trunc);
-      require(bool(os), "cannot open '", tmp, "' for writing");
-      os.write(magic.data(), static_cast<std::streamsize>(magic.size()));
-      const std::uint64_t n = buf_.size();
-      os.write(reinterpret_cast<const char*>(&version), sizeof version);
-      os.write(reinterpret_cast<const char*>(&n), sizeof n);
-      os.write(reinterpret_cast<const char*>(buf_.data()), static_cast<std::streamsize>(n));
-      const std::uint64_t h = fnv1a64(buf_.data(), buf_.size());
-      os.write(reinterpret_cast<const char*>(&h), sizeof h);
-      require(bool(os), "writing '", tmp, "' failed (disk full?)");
+    static std::atomic<std::uint64_t> counter{0};
+    const std::string tmp = path + ".partial." + std::to_string(process_id()) + "." + std::to_string(counter++);
+    std::FILE* f = std::fopen(tmp.c_str(), "wb");
+    require(f != nullptr, "cannot open '", tmp, "' for writing (the folder of '", path,
+            "' must exist and be writable)");
+    const std::uint64_t n = buf_.size();
+    const std::uint64_t h = fnv1a64(buf_.data(), buf_.size());
+    bool ok = std::fwrite(magic.data(), 1, magic.size(), f) == magic.size();
+    ok = ok && std::fwrite(&version, sizeof version, 1, f) == 1;
+    ok = ok && std::fwrite(&n, sizeof n, 1, f) == 1;
+    ok = ok && (n == 0 || std::fwrite(buf_.data(), 1, n, f) == n);
+    ok = ok && std::fwrite(&h, sizeof h, 1, f) == 1;
+    ok = ok && std::fflush(f) == 0 && sync_to_disk(f);
+    ok = (std::fclose(f) == 0) && ok;
+    if (!ok) {
+      std::remove(tmp.c_str());
+      fail("writing '", tmp, "' failed (disk full?); '", path, "' was not changed");
     }
-    require(std::rename(tmp.c_str(), path.c_str()) == 0, "cannot rename '", tmp, "' to '", path, "'");
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+      std::remove(tmp.c_str());
+      fail("cannot rename '", tmp, "' to '", path, "'; '", path, "' was not changed");
+    }
   }
 
  private:
+  static long process_id() {
+#if __has_include(<unistd.h>)
+    return static_cast<long>(::getpid());
+#else
+    return 0;
+#endif
+  }
+  static bool sync_to_disk(std::FILE* f) {
+#if __has_include(<unistd.h>)
+    return ::fsync(::fileno(f)) == 0;
+#else
+    (void)f;
+    return true;
+#endif
+  }
   std::vector<unsigned char> buf_;
 };
 

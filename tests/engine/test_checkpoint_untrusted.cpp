@@ -1,0 +1,143 @@
+// Checkpoints read as untrusted input: a file whose checksum matches (recomputed after an
+// edit, as a crafted file would have it) is still checked field by field, and every
+// impossible value is refused with a message naming it, before anything is used.
+#include <doctest/doctest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <fstream>
+#include <functional>
+#include <string>
+
+#include "../support/errors.hpp"
+#include "../support/scenes.hpp"
+
+using namespace grainline;
+using namespace grainline::contact;
+
+namespace {
+std::string tmp(const std::string& name) { return std::string(GRAINLINE_TEST_TMP_DIR) + "/" + name; }
+
+constexpr const char* k_magic = "GRAINLINE-CHECKPOINT";
+
+// Rewrites a checkpoint's payload with `edit` and puts a matching checksum on it.
+void rewrite_payload(const std::string& path, const std::function<void(std::vector<unsigned char>&)>& edit) {
+  std::ifstream is(path, std::ios::binary);
+  std::vector<unsigned char> all((std::istreambuf_iterator<char>(is)), std::istreambuf_iterator<char>());
+  is.close();
+  const std::size_t head = std::strlen(k_magic) + sizeof(std::uint32_t) + sizeof(std::uint64_t);
+  std::vector<unsigned char> payload(all.begin() + static_cast<long>(head), all.end() - 8);
+  edit(payload);
+  const std::uint64_t n = payload.size(), h = io::fnv1a64(payload.data(), payload.size());
+  std::vector<unsigned char> out(all.begin(), all.begin() + static_cast<long>(head));
+  std::memcpy(out.data() + std::strlen(k_magic) + sizeof(std::uint32_t), &n, sizeof n);
+  out.insert(out.end(), payload.begin(), payload.end());
+  out.insert(out.end(), reinterpret_cast<const unsigned char*>(&h), reinterpret_cast<const unsigned char*>(&h) + 8);
+  std::ofstream os(path, std::ios::binary | std::ios::trunc);
+  os.write(reinterpret_cast<const char*>(out.data()), static_cast<std::streamsize>(out.size()));
+}
+
+// Two grains resting on each other on a floor in 2D: one pair in the list, one history.
+Simulation<2> two_grains() {
+  const auto p = ContactParams::paper_default();
+  Simulation<2> sim(HookeHistory(p), 5e-6);
+  sim.add_wall(PlaneWall<2>::floor(0.0, p));
+  sim.add_particle(Vec2(0, 0.005), 0.005);
+  sim.add_particle(Vec2(0.001, 0.0149), 0.005);
+  sim.run(200);
+  REQUIRE(sim.pair_list_size() == 1);
+  return sim;
+}
+
+// The refusal of a file that was saved from a simulation edited into an impossible state.
+std::string refusal_after(const std::function<void(ParticleSet<2>&)>& edit, const std::string& name) {
+  auto sim = two_grains();
+  edit(sim.particles_mut());
+  const auto path = tmp(name);
+  sim.save_checkpoint(path);
+  return test::error_of([&] { (void)Simulation<2>::load_checkpoint(path); });
+}
+}  // namespace
+
+TEST_CASE("checkpoint (untrusted): impossible particle values are refused by name") {
+  // Each file has a valid checksum: only the field checks can catch these.
+  CHECK(refusal_after([](auto& p) { p.radius[1] = -0.005; }, "neg_radius.ckpt").find("radius") != std::string::npos);
+  CHECK(refusal_after([](auto& p) { p.mass[1] = 0; }, "zero_mass.ckpt").find("mass") != std::string::npos);
+  CHECK(refusal_after([](auto& p) { p.inv_mass[1] = -1; }, "neg_inv_mass.ckpt").find("inverse mass") !=
+        std::string::npos);
+  CHECK(refusal_after([](auto& p) { p.role[1] = static_cast<Role>(7); }, "role.ckpt").find("invalid role") !=
+        std::string::npos);
+  CHECK(refusal_after([](auto& p) { p.id[1] = p.id[0]; }, "dup_id.ckpt").find("id that is repeated") !=
+        std::string::npos);
+  CHECK(refusal_after([](auto& p) { p.v[0][0] = std::numeric_limits<double>::quiet_NaN(); }, "nan_v.ckpt")
+            .find("non-finite") != std::string::npos);
+}
+
+TEST_CASE("checkpoint (untrusted): a pair index or image code out of range is refused, not followed") {
+  // The payload ends with: pair rows, partners, images, histories, one wall history
+  // vector, the extra block (u64 size, no bytes). Offsets counted from the end:
+  //   extra size 8 | wall histories 8 + 2*16 | histories 8 + 16 | images 8 | partner 4 | count 8
+  auto sim = two_grains();
+  const auto path = tmp("partner.ckpt");
+  sim.save_checkpoint(path);
+  const std::size_t from_end_partner = 8 + (8 + 2 * 16) + (8 + 16) + 8 + 4;
+  rewrite_payload(path, [&](std::vector<unsigned char>& b) {
+    std::uint32_t j;
+    std::memcpy(&j, b.data() + b.size() - from_end_partner, 4);
+    REQUIRE(j == 1u);  // the layout is as counted above
+    j = 1000000;       // far outside the two particles
+    std::memcpy(b.data() + b.size() - from_end_partner, &j, 4);
+  });
+  CHECK(test::error_of([&] { (void)Simulation<2>::load_checkpoint(path); }).find("partner out of range") !=
+        std::string::npos);
+
+  // A periodic scene has one image code per pair; code 200 would index past the 9 shifts.
+  const auto p = ContactParams::paper_default();
+  SimulationOptions<2> o;
+  o.domain.lo = Vec2(0, 0);
+  o.domain.hi = Vec2(0.1, 1);
+  o.domain.set(0, Bound::periodic);
+  Simulation<2> per(HookeHistory(p), 5e-6, o);
+  per.add_wall(PlaneWall<2>::floor(0.0, p));
+  per.add_particle(Vec2(0.0052, 0.005), 0.005);
+  per.add_particle(Vec2(0.0948, 0.005), 0.005);  // a neighbour of the first through the boundary
+  per.run(10);
+  REQUIRE(per.pair_list_size() == 1);
+  const auto ppath = tmp("image.ckpt");
+  per.save_checkpoint(ppath);
+  const std::size_t from_end_image = 8 + (8 + 2 * 16) + (8 + 16) + 1;
+  rewrite_payload(ppath, [&](std::vector<unsigned char>& b) { b[b.size() - from_end_image] = 200; });
+  CHECK(test::error_of([&] { (void)Simulation<2>::load_checkpoint(ppath); }).find("image code") !=
+        std::string::npos);
+}
+
+TEST_CASE("checkpoint (untrusted): a stateless law's counts cannot make the loader allocate without bound") {
+  // A frictionless law stores no bytes per history, only counts: a count of 2^60 would
+  // pass any "bytes left" bound. It must match the particles instead.
+  const auto p = ContactParams::paper_default();
+  Simulation<2, HookeFrictionless> sim(HookeFrictionless(p), 5e-6);
+  sim.add_wall(PlaneWall<2>::floor(0.0, p));
+  sim.add_particle(Vec2(0, 0.005), 0.005);
+  sim.run(10);
+  const auto path = tmp("stateless.ckpt");
+  sim.save_checkpoint(path);
+  // End: wall history count (8) then the extra size (8).
+  rewrite_payload(path, [](std::vector<unsigned char>& b) {
+    const std::uint64_t huge = 1ull << 60;
+    std::memcpy(b.data() + b.size() - 16, &huge, 8);
+  });
+  CHECK(test::error_of([&] { (void)Simulation<2, HookeFrictionless>::load_checkpoint(path); })
+            .find("contact states") != std::string::npos);
+}
+
+TEST_CASE("checkpoint: a save never leaves a temporary file, and two saves to one path do not collide") {
+  auto sim = two_grains();
+  const auto path = tmp("twice.ckpt");
+  sim.save_checkpoint(path);
+  sim.save_checkpoint(path);
+  (void)Simulation<2>::load_checkpoint(path);
+  const auto dir = std::filesystem::path(path).parent_path();
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    CHECK(e.path().filename().string().find("twice.ckpt.partial") == std::string::npos);
+}
