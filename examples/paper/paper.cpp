@@ -187,7 +187,7 @@ void run_evolution(const Knobs& k, std::uint64_t particles, double interval) {
         c.seed = s;
         auto dep = deposition::make_pile_2d(c);
         std::vector<Frame> frames;
-        deposition::SnapshotRecorder<2> rec(interval);
+        observers::SnapshotRecorder<2> rec(interval);
         rec.on_pair([&](const auto& before, const auto& after, const analysis::ContactNetwork<2>& net) {
           Frame f(grid);
           const auto R = analysis::contact_vectors(net);

@@ -10,11 +10,11 @@
 #include <functional>
 #include <vector>
 
-#include "grainline/analysis/contact_network.hpp"
+#include "grainline/network/contact_network.hpp"
 #include "grainline/analysis/displacement.hpp"
 #include "grainline/core/error.hpp"
 
-namespace grainline::deposition {
+namespace grainline::observers {
 
 template <int D>
 class SnapshotRecorder {
@@ -63,4 +63,4 @@ class SnapshotRecorder {
   PairCallback on_pair_;
 };
 
-}  // namespace grainline::deposition
+}  // namespace grainline::observers
