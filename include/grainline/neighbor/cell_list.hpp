@@ -23,7 +23,6 @@ class CellList {
   void build(const SearchInput<D>& in, PairRows& out) {
     const auto& x = *in.x;
     const auto& rad = *in.radius;
-    const auto& inv_m = *in.inv_mass;
     const auto& dom = *in.domain;
     const std::size_t n = x.size();
     const bool periodic = dom.any_periodic();
@@ -32,6 +31,7 @@ class CellList {
 
     const double rmax = *std::max_element(rad.begin(), rad.end());
     const double reach = 2 * rmax + in.skin;
+    require_periodic_room(dom, reach);
     setup_grid(x, dom, reach, n);
 
     // Counting sort of particles by cell.
@@ -53,7 +53,6 @@ class CellList {
       const std::size_t first = out.partner.size();
       std::array<int, D> ci;
       unflatten(cell_of_[i], ci);
-      const bool mobile_i = inv_m[i] != 0.0;
       for (int s = 0; s < k_stencil; ++s) {
         int code = 0;
         std::size_t cell = 0, stride = 1;
@@ -76,10 +75,7 @@ class CellList {
         const Vec<D> xi = x[i] - shifts.shift[code];
         for (std::uint32_t q = cell_start_[cell]; q < cell_start_[cell + 1]; ++q) {
           const std::uint32_t j = sorted_[q];
-          if (j <= i) continue;
-          if (!mobile_i && inv_m[j] == 0.0) continue;
-          const double range = rad[i] + rad[j] + in.skin;
-          if ((xi - x[j]).squaredNorm() < range * range) {
+          if (candidate_pair<D>(i, j, Vec<D>(xi - x[j]), in)) {
             out.partner.push_back(j);
             if (periodic) out.image.push_back(static_cast<std::uint8_t>(code));
           }
@@ -114,9 +110,7 @@ class CellList {
       for (int k = 0; k < D; ++k) {
         if (dom.periodic(k)) {
           const double L = dom.length(k);
-          const int nc = static_cast<int>(std::floor(L / reach));
-          require(nc >= 3, "periodic axis ", k, " is ", L, " m long: it must be at least 3 "
-                  "interaction ranges (3 x (2 r_max + skin) = ", 3 * reach, " m) for the cell list");
+          const int nc = static_cast<int>(std::floor(L / reach));  // >= 3: require_periodic_room
           ncell_[k] = nc;
           lo_[k] = dom.lo[k];
           inv_size_[k] = nc / L;

@@ -21,7 +21,6 @@ class KdTreeSearch {
   void build(const SearchInput<D>& in, PairRows& out) {
     const auto& x = *in.x;
     const auto& rad = *in.radius;
-    const auto& inv_m = *in.inv_mass;
     const auto& dom = *in.domain;
     const std::size_t n = x.size();
     const bool periodic = dom.any_periodic();
@@ -29,16 +28,12 @@ class KdTreeSearch {
     if (n == 0) return;
     const double rmax = *std::max_element(rad.begin(), rad.end());
     const double reach = 2 * rmax + in.skin;
-    for (int k = 0; k < D; ++k)
-      if (dom.periodic(k))
-        require(dom.length(k) >= 2 * reach, "periodic axis ", k,
-                " is shorter than two interaction ranges: a particle would meet two images");
+    require_periodic_room(dom, reach);
     KdTree<D> tree(x);
     const ImageShifts<D> shifts(dom);
 
     for (std::size_t i = 0; i < n; ++i) {
       const std::size_t first = out.partner.size();
-      const bool mobile_i = inv_m[i] != 0.0;
       // Image offsets for this particle: per periodic axis, none, or -L near the top face
       // (its neighbours across it sit near the bottom), +L near the bottom face.
       std::array<int, D> opt{};
@@ -62,10 +57,7 @@ class KdTreeSearch {
         }
         if (!ok) continue;
         tree.for_each_within(q, reach, [&](std::uint32_t j, double) {
-          if (j <= i) return;
-          if (!mobile_i && inv_m[j] == 0.0) return;
-          const double range = rad[i] + rad[j] + in.skin;
-          if ((x[i] - (x[j] + shifts.shift[code])).squaredNorm() < range * range) {
+          if (candidate_pair<D>(i, j, Vec<D>(x[i] - (x[j] + shifts.shift[code])), in)) {
             out.partner.push_back(j);
             if (periodic) out.image.push_back(static_cast<std::uint8_t>(code));
           }

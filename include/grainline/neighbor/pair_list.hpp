@@ -3,10 +3,12 @@
 // lists partners j > i in increasing order. The same sorted rows come out of every search
 // method, so the simulation does not depend on which search built them.
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
 #include "grainline/boundary/domain.hpp"
+#include "grainline/core/error.hpp"
 #include "grainline/core/vec.hpp"
 
 namespace grainline::neighbor {
@@ -65,6 +67,28 @@ struct SearchInput {
   double skin;
   const Domain<D>* domain;
 };
+
+/// Both searches accept a candidate j of particle i by this one rule: j after i, not two
+/// fixed particles (they never interact), and centres within r_i + r_j + skin (dx is
+/// x_i minus the image of x_j that i sees).
+template <int D>
+inline bool candidate_pair(std::size_t i, std::size_t j, const Vec<D>& dx, const SearchInput<D>& in) {
+  if (j <= i) return false;
+  if ((*in.inv_mass)[i] == 0.0 && (*in.inv_mass)[j] == 0.0) return false;
+  const double range = (*in.radius)[i] + (*in.radius)[j] + in.skin;
+  return dx.squaredNorm() < range * range;
+}
+
+/// Both searches need the same room along a periodic axis: at least 3 interaction ranges
+/// (2 r_max + skin), so that a particle meets one image of each neighbour and the cell
+/// list has 3 cells. One rule for both, so a scene valid for one is valid for the other.
+template <int D>
+inline void require_periodic_room(const Domain<D>& dom, double reach) {
+  for (int k = 0; k < D; ++k)
+    if (dom.periodic(k))
+      require(std::floor(dom.length(k) / reach) >= 3, "periodic axis ", k, " is ", dom.length(k),
+              " m long: it must be at least 3 interaction ranges (3 x (2 r_max + skin) = ", 3 * reach, " m)");
+}
 
 namespace detail {
 // Insertion sort of one short row by partner index (rows hold ~10 entries).
