@@ -218,5 +218,5 @@ TEST_CASE("Scalar fields and binning a network's bulk particles") {
   CHECK(v.count(right) == 2);
   const std::vector<Vec2> too_few(3, Vec2(0, -1));
   CHECK_THROWS_WITH_AS(bin_vectors(v, net, std::span<const Vec2>(too_few)),
-                       doctest::Contains("3 vectors for 4 particles"), Error);
+                       doctest::Contains("3 values for 4 particles"), Error);
 }

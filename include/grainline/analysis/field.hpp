@@ -17,7 +17,7 @@
 #include <span>
 #include <vector>
 
-#include "grainline/analysis/contact_network.hpp"
+#include "grainline/network/contact_network.hpp"
 #include "grainline/core/constants.hpp"
 #include "grainline/core/error.hpp"
 #include "grainline/core/role.hpp"
@@ -424,15 +424,13 @@ struct ParticleSelection {
   bool accepts(Role r) const { return !role || *role == r; }
 };
 
-/// Bins one realization: the vector values[i] of every selected particle i at its
-/// position, then closes the realization. Returns the number of particles binned.
-template <class FieldT, int D>
-std::size_t bin_vectors(FieldT& field, const ContactNetwork<D>& net,
-                        std::span<const Vec<D>> values, ParticleSelection select = {}) {
-  static_assert(FieldT::space_dim == D && FieldT::value_dim == FieldT::dim,
-                "bin_vectors: a vector field over the network's dimension is needed");
-  require(values.size() == net.size(), "bin_vectors: ", values.size(), " vectors for ",
-          net.size(), " particles; pass one per particle, indexed like net.position");
+namespace detail {
+// One realization: values[i] of every selected particle i binned at its position.
+template <class FieldT, int D, class V>
+std::size_t bin_per_particle(FieldT& field, const ContactNetwork<D>& net, std::span<const V> values,
+                             ParticleSelection select, const char* what) {
+  require(values.size() == net.size(), what, ": ", values.size(), " values for ", net.size(),
+          " particles; pass one per particle, indexed like net.position");
   std::size_t n = 0;
   for (std::size_t i = 0; i < net.size(); ++i) {
     if (!select.accepts(net.role[i])) continue;
@@ -442,6 +440,17 @@ std::size_t bin_vectors(FieldT& field, const ContactNetwork<D>& net,
   field.end_realization();
   return n;
 }
+}  // namespace detail
+
+/// Bins one realization: the vector values[i] of every selected particle i at its
+/// position, then closes the realization. Returns the number of particles binned.
+template <class FieldT, int D>
+std::size_t bin_vectors(FieldT& field, const ContactNetwork<D>& net,
+                        std::span<const Vec<D>> values, ParticleSelection select = {}) {
+  static_assert(FieldT::space_dim == D && FieldT::value_dim == FieldT::dim,
+                "bin_vectors: a vector field over the network's dimension is needed");
+  return detail::bin_per_particle(field, net, values, select, "bin_vectors");
+}
 
 /// Bins one realization of a scalar per particle (e.g. the layering order), then closes it.
 template <class FieldT, int D>
@@ -449,16 +458,7 @@ std::size_t bin_scalars(FieldT& field, const ContactNetwork<D>& net,
                         std::span<const double> values, ParticleSelection select = {}) {
   static_assert(FieldT::space_dim == D && FieldT::value_dim == 1,
                 "bin_scalars: a scalar field over the network's dimension is needed");
-  require(values.size() == net.size(), "bin_scalars: ", values.size(), " values for ",
-          net.size(), " particles; pass one per particle, indexed like net.position");
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < net.size(); ++i) {
-    if (!select.accepts(net.role[i])) continue;
-    field.add(net.position[i], values[i]);
-    ++n;
-  }
-  field.end_realization();
-  return n;
+  return detail::bin_per_particle(field, net, values, select, "bin_scalars");
 }
 
 /// A grid of `cell`-sized cells (default d_p) covering the reduced points of every
