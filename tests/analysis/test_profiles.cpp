@@ -8,6 +8,7 @@
 
 #include "grainline/analysis/profiles.hpp"
 #include "grainline/analysis/random_walk.hpp"
+#include "grainline/boundary/particle_wall.hpp"
 #include "grainline/core/rng.hpp"
 #include "networks.hpp"
 
@@ -84,6 +85,62 @@ TEST_CASE("Profiles: 3D base stress averages rings of width 3 d_p about the axis
   CHECK(p.value[1] == doctest::Approx(10.0 / area / 2.0));
   CHECK(p.value[2] == 0.0);
   CHECK(p.samples[0] == 2);
+}
+
+TEST_CASE("Profiles: on a real base line (d_p = 0.01 m) every interior 2D window holds 7 particles") {
+  // The scene's base: 201 spheres of 0.01 m, centres from base_line_2d, so neighbours are
+  // d_p apart only up to rounding and a window end lands on a centre. Exact comparisons
+  // dropped the end particle in 55 of the 195 interior windows (-0.46 + 0.03 =
+  // -0.43000000000000005 < -0.43). Counts are integers: no tolerance to choose.
+  const double d = 0.01;
+  ContactNetwork<2> net;
+  const auto line = base_line_2d(201, d, 0.0);
+  for (const auto& x : line) add_particle(net, x, 0, Role::base, 0.5 * d);
+  add_particle(net, at<2>(0.0, 0.2), 1.0, Role::bulk, 0.5 * d);
+  std::vector<double> load(net.size(), 0.0);
+  for (std::size_t i = 0; i < line.size(); ++i) load[i] = 1.0 + static_cast<double>(i % 5);
+  BaseStressOptions<2> o;  // d_p = 0.01 m by default
+  o.axis = Lateral<2>::Zero();
+  const auto p = base_stress_profile(net, load, o);
+  REQUIRE(p.coord.size() == 201);
+  std::size_t short_interior = 0;
+  for (std::size_t k = 3; k + 3 < 201; ++k) short_interior += p.samples[k] != 7;
+  CHECK(short_interior == 0);
+  // Truncated end windows: the particles that exist within 3 d_p (4, 5, 6 of them).
+  for (std::size_t k = 0; k < 3; ++k) {
+    CHECK(p.samples[k] == 4 + k);
+    CHECK(p.samples[200 - k] == 4 + k);
+  }
+  // The window mean is the mean of the 7 loads (each over its footprint d) over T_W = 1;
+  // the loads cycle through 1..5, so a dropped end particle changes the mean.
+  for (std::size_t k = 3; k + 3 < 201; ++k) {
+    double s = 0;
+    for (std::size_t j = k - 3; j <= k + 3; ++j) s += load[j];
+    CHECK(p.value[k] == doctest::Approx(s / 7 / d).epsilon(1e-12));
+  }
+}
+
+TEST_CASE("Profiles: 3D rings tile a lattice base with ring edges on particle centres") {
+  // Base centres at distance k d_p from the axis (d_p = 0.01 m), computed two ways a scene
+  // does: k * d, and |x0 + i d| along a line centred on the axis. Ring edges j * 3 d_p then
+  // fall on centres. Each particle must be in exactly one ring, that of floor(k / 3):
+  // exact comparisons put 0.12 in no ring and 0.15 and 0.21 in two. Counts: no tolerance.
+  const double d = 0.01;
+  ContactNetwork<3> net;
+  add_particle(net, at<3>(0.0, 0.3), 1.0, Role::bulk, 0.5 * d);
+  const int n = 39;
+  const double x0 = -0.5 * 200 * d;
+  for (int k = 0; k < n; ++k) {
+    add_particle(net, at<3>(k * d, 0.0), 0, Role::base, 0.5 * d);
+    add_particle(net, at<3>(0.0, 0.0, std::abs(x0 + (100 + k) * d)), 0, Role::base, 0.5 * d);
+  }
+  std::vector<double> load(net.size(), 1.0);
+  BaseStressOptions<3> o;
+  o.axis = Lateral<3>::Zero();
+  std::vector<double> rings;
+  for (int j = 0; j < n / 3; ++j) rings.push_back((j + 0.5) * 3 * d);
+  const auto p = base_stress_profile(net, load, rings, o);
+  for (int j = 0; j < n / 3; ++j) CHECK(p.samples[j] == 6);  // 3 distances, 2 particles each
 }
 
 TEST_CASE("Profiles: the RW base stress of a Pascal lattice is the binomial, running-averaged") {

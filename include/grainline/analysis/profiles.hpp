@@ -69,6 +69,10 @@ struct BaseStressOptions {
   double half_window = 3.0;  // in d_p
   /// 3D: rings of width Δr = 3 d_p centred on the profile coordinates (§4.1b).
   double ring_width = 3.0;  // in d_p
+  /// Window and ring ends are moved by this much (in d_p) so that a base particle whose
+  /// centre lies on an end, as lattice neighbours d_p apart do, is counted the same way
+  /// whatever the rounding of its coordinate (-0.46 + 0.03 = -0.43000000000000005).
+  double edge_tolerance = 1e-6;  // in d_p
   /// Lateral position of the pile axis; default: the bulk particles' centre of weight.
   std::optional<Lateral<D>> axis = std::nullopt;
   Role boundary = Role::base;
@@ -123,6 +127,11 @@ std::vector<double> base_profile_coords(const ContactNetwork<D>& net,
 /// Base stress over T_W at the given coordinates (SPEC §6): each boundary particle's load
 /// over its footprint, averaged over the particles in the window, divided by the total
 /// bulk weight T_W. Units: 1/m (2D), 1/m² (3D). `load` is per particle (length N).
+/// Window ends carry a tolerance of edge_tolerance d_p (see BaseStressOptions): on a close-
+/// packed base line every interior 2D window holds exactly 7 particles. Near the ends of
+/// the base, where fewer than 7 particles lie within 3 d_p, the window is truncated: it
+/// averages the particles that exist (4, 5 or 6 at the last three), and `samples` says how
+/// many; the mean of a stress per particle needs no correction for the missing ones.
 template <int D>
 Profile base_stress_profile(const ContactNetwork<D>& net, std::span<const double> load,
                             std::vector<double> coords, const BaseStressOptions<D>& o = {}) {
@@ -130,6 +139,9 @@ Profile base_stress_profile(const ContactNetwork<D>& net, std::span<const double
           " entries, the network ", net.size(), " particles (pass one value per particle)");
   require(o.d_p > 0 && o.half_window > 0 && o.ring_width > 0,
           "BaseStressOptions: d_p, half_window and ring_width must be > 0");
+  require(o.edge_tolerance >= 0 && o.edge_tolerance < 0.01,
+          "BaseStressOptions: edge_tolerance ", o.edge_tolerance,
+          " d_p must be in [0, 0.01): it absorbs rounding, not real distances");
   const double tw = net.total_weight(Role::bulk);
   require(tw > 0, "base stress: the network has no bulk weight (T_W = 0)");
   const GravityFrame<D> f(net.gravity_direction);
@@ -145,13 +157,19 @@ Profile base_stress_profile(const ContactNetwork<D>& net, std::span<const double
   p.coord = std::move(coords);
   p.value.assign(p.coord.size(), k_no_sample);
   p.samples.assign(p.coord.size(), 0);
+  const double eps = o.edge_tolerance * o.d_p;
   for (std::size_t k = 0; k < p.coord.size(); ++k) {
-    // 2D: closed window [x - h, x + h]; 3D: ring [r - h, r + h), so rings tile.
-    auto lo = std::lower_bound(base.begin(), base.end(), std::pair{p.coord[k] - h, -HUGE_VAL});
+    // 2D: closed window [x - h - eps, x + h + eps], so a neighbour whose centre is exactly
+    // 3 d_p away is in whichever way its coordinate rounded. 3D: ring [r - h - eps,
+    // r + h - eps), both ends moved the same way, so rings still tile: a particle on a ring
+    // edge belongs to the outer ring, never to both or neither.
+    const double first = p.coord[k] - h - eps;
+    const double last = D == 2 ? p.coord[k] + h + eps : p.coord[k] + h - eps;
+    auto lo = std::lower_bound(base.begin(), base.end(), std::pair{first, -HUGE_VAL});
     double s = 0;
     std::size_t n = 0;
     for (auto it = lo; it != base.end(); ++it) {
-      if (D == 2 ? it->first > p.coord[k] + h : it->first >= p.coord[k] + h) break;
+      if (D == 2 ? it->first > last : it->first >= last) break;
       s += it->second;
       ++n;
     }
