@@ -32,10 +32,16 @@ struct CommonFlags {
   double ke = 1e-12;
   double time_limit = 200;
   double progress_every = 30;  // wall seconds between progress lines (0 = none)
+  std::string inserter = "pour";
 
   void add_to(CLI::App& app, const std::string& default_out) {
     out = default_out;
     app.add_option("--seed", seed, "random seed (insertion positions and sizes)");
+    app.add_option("--inserter", inserter,
+                   "pour: LAMMPS fix pour (batch of fraction x region / largest grain every fall time through the "
+                   "region); batch: fill the region to the fraction once the last batch has left it")
+        ->check(CLI::IsMember({"pour", "batch"}))
+        ->capture_default_str();
     app.add_option("--out", out, "output directory (created)")->capture_default_str();
     app.add_option("--stiffness", stiffness,
                    "contact set of SPEC 3: paper (k_n 1e5), soft (1e4: dt 3.2x longer, fewer steps) or stiff (1e6)")
@@ -57,6 +63,7 @@ struct CommonFlags {
 
   void apply(deposition::SceneCommon& c) const {
     c.seed = seed;
+    c.inserter = deposition::parse_inserter(inserter);
     if (stiffness == "soft") c.contact = contact::ContactParams::paper_soft();
     else if (stiffness == "stiff") c.contact = contact::ContactParams::paper_stiff();
     if (kn > 0) {
@@ -209,6 +216,7 @@ inline void add_settings(Metrics& m, const std::string& description, const Commo
   m.add("stiffness", f.stiffness_name());
   m.add("sleep", f.sleep ? "on" : "off");
   m.add("seed", static_cast<double>(f.seed));
+  m.add("inserter", f.inserter);
 }
 
 /// Writes every output, prints the metrics, warns if the run did not come to rest.
@@ -247,16 +255,16 @@ inline deposition::SiloWalls parse_walls(const std::string& w) {
 }
 
 inline void header(const std::string& description, std::uint64_t n, const CommonFlags& f) {
-  std::fprintf(stderr, "%s: %llu grains, %s stiffness, seed %llu%s\n", description.c_str(),
+  std::fprintf(stderr, "%s: %llu grains, %s stiffness, seed %llu, %s inserter%s\n", description.c_str(),
                static_cast<unsigned long long>(n), f.stiffness_name().c_str(),
-               static_cast<unsigned long long>(f.seed), f.sleep ? ", sleeping on" : "");
+               static_cast<unsigned long long>(f.seed), f.inserter.c_str(), f.sleep ? ", sleeping on" : "");
 }
 
 /// Pours and settles a Deposit (scenes.hpp) with progress lines and the throughput counter;
 /// adds the settings and run rows to m; returns the result and the packing.
 template <class Dep>
 auto pour_scene(Dep& dep, const CommonFlags& flags, Metrics& m) {
-  header(dep.description, dep.inserter.config().total, flags);
+  header(dep.description, dep.inserter.total(), flags);
   Throughput tp;
   prepare(dep.sim, flags, tp);
   const auto r = deposition::pour_and_settle(dep.sim, dep.inserter, flags.pour());

@@ -11,11 +11,15 @@
 using namespace grainline;
 using namespace grainline::deposition;
 
-TEST_CASE("pour checkpoint: resumed mid-pour, the pile is the uninterrupted one bit for bit") {
+TEST_CASE("pour checkpoint: resumed mid-pour, the pile is the uninterrupted one bit for bit (both inserters)") {
+ for (const InserterKind kind : {InserterKind::pour, InserterKind::batch}) {
+  CAPTURE(to_string(kind));
   PileConfig c;
   c.particles = 120;
-  c.source = PileSource::narrow_b;  // batches of ~50: the checkpoint falls between batches
+  // Batches of ~50 (batch) or 35 every 0.143 s (fix pour): the checkpoint falls between batches.
+  c.source = PileSource::narrow_b;
   c.seed = 5;
+  c.inserter = kind;
   PourOptions first;
   first.time_limit = 0.25;  // s: two or three batches in, more to come
   PourOptions rest;
@@ -41,6 +45,20 @@ TEST_CASE("pour checkpoint: resumed mid-pour, the pile is the uninterrupted one 
   for (std::size_t i = 0; i < a.sim.particles().size(); ++i)
     same = same && a.sim.particles().x[i] == b.sim.particles().x[i] && a.sim.particles().v[i] == b.sim.particles().v[i];
   CHECK(same);
+ }
+}
+
+TEST_CASE("pour checkpoint: progress saved by one inserter is refused by the other, with the reason") {
+  PileConfig c;
+  c.particles = 50;
+  auto a = make_pile_2d(c);  // fix pour
+  const auto path = (std::filesystem::temp_directory_path() / "grainline_pour_kind.bin").string();
+  save_pour_checkpoint(path, a.sim, a.inserter);
+  c.inserter = InserterKind::batch;
+  auto b = make_pile_2d(c);
+  CHECK_THROWS_WITH_AS(load_pour_checkpoint<decltype(b.sim)>(path, b.inserter, b.sim.options()),
+                       doctest::Contains("written with the 'pour' inserter"), grainline::Error);
+  std::remove(path.c_str());
 }
 
 TEST_CASE("pour checkpoint: a plain simulation checkpoint is refused as pour progress, with the reason") {

@@ -45,7 +45,8 @@ TEST_CASE("2D narrow-source (b) pile (400 particles): settles, conserves mass, a
   CHECK(s.coordination < 4.5);
 }
 
-TEST_CASE("2D narrow source (b): 300 batches at area fraction 0.4, each after the last has just left, all insert") {
+TEST_CASE("2D narrow source (b), batch inserter: 300 batches at area fraction 0.4, each after the last has just left, all insert") {
+  // The batch protocol's fill-to-0.4 (fix pour asks for 0.28 in fact, which always fits).
   // 0.4 is close to the random-insertion limit in the 10 x 10 d_p box, and a batch that has
   // just left (every grain's lowest point below the region) still pokes into its lower
   // strip. A 3000-grain ensemble of 8 piles (~480 batches) once failed with a batch
@@ -61,9 +62,10 @@ TEST_CASE("2D narrow source (b): 300 batches at area fraction 0.4, each after th
     c.particles = 3000;
     c.source = PileSource::narrow_b;
     c.seed = 1000 + k;
+    c.inserter = InserterKind::batch;
     auto prev = make_pile_2d(c);
-    prev.inserter.insert_batch(prev.sim);
-    const double bottom = prev.inserter.config().region.bottom();
+    prev.inserter.batch().insert_batch(prev.sim);
+    const double bottom = prev.inserter.region().bottom();
     const auto& pp = prev.sim.particles();
     double top = -1e300;
     for (std::size_t i = 0; i < pp.size(); ++i)
@@ -73,9 +75,9 @@ TEST_CASE("2D narrow source (b): 300 batches at area fraction 0.4, each after th
     auto dep = make_pile_2d(c);
     for (std::size_t i = 0; i < pp.size(); ++i)
       if (!pp.is_fixed(i)) dep.sim.add_particle(Vec2(pp.x[i].x(), pp.x[i].y() - drop), pp.radius[i]);
-    REQUIRE_NOTHROW(dep.inserter.insert_batch(dep.sim));
+    REQUIRE_NOTHROW(dep.inserter.batch().insert_batch(dep.sim));
     short_batches += dep.inserter.short_batches();
-    lowest = std::min(lowest, dep.inserter.last_fraction() / 0.4);
+    lowest = std::min(lowest, dep.inserter.batch().last_fraction() / 0.4);
   }
   MESSAGE(short_batches, " of 300 batches short; the lowest reached ", lowest, " of the target");
   // Accepted short from 0.8 of the target: none may have stopped below that.
@@ -88,10 +90,10 @@ TEST_CASE("2D pile: source_bottom moves the pouring region to the asked height, 
     PileConfig c;
     c.particles = 1000;
     c.source = src;
-    const auto ref = make_pile_2d(c).inserter.config().region;
+    const auto ref = make_pile_2d(c).inserter.region();
     c.source_bottom = 25;
     const auto dep = make_pile_2d(c);
-    const auto r = dep.inserter.config().region;
+    const auto r = dep.inserter.region();
     CHECK(r.bottom() == doctest::Approx(25 * c.d).epsilon(1e-12));
     CHECK(r.hi.y() - r.lo.y() == doctest::Approx(ref.hi.y() - ref.lo.y()).epsilon(1e-12));
     CHECK(r.lo.x() == ref.lo.x());

@@ -2,6 +2,7 @@
 // The deposition loop of Supp. Note 2: insert batches as the region clears, stop pouring
 // after N particles, then run until the kinetic energy per particle falls below a
 // threshold (1e-12 J) or a time limit, and say which of the two ended the run.
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -38,8 +39,8 @@ struct PourResult {
   double wall_seconds = 0;
 };
 
-/// Runs the whole protocol on `sim` with `inserter` (a BatchInserter or anything with
-/// maybe_insert(sim), done(), inserted()). Continues from where a resumed run left off.
+/// Runs the whole protocol on `sim` with `inserter` (a BatchInserter, a FixPourInserter,
+/// or anything with maybe_insert(sim), done(), inserted()). Continues from where a resumed run left off.
 template <class Sim, class Inserter>
 PourResult pour_and_settle(Sim& sim, Inserter& inserter, const PourOptions& opt = {}) {
   require(opt.check_interval > 0, "pour: check_interval must be > 0");
@@ -60,7 +61,14 @@ PourResult pour_and_settle(Sim& sim, Inserter& inserter, const PourOptions& opt 
         r.pour_end_time = sim.time();
       }
     }
-    sim.run(chunk);
+    // An inserter on a fixed period (FixPourInserter) says how far the next batch is, so
+    // batches fall on their steps exactly; others are looked at every check interval.
+    std::uint64_t steps = chunk;
+    if constexpr (requires { inserter.steps_to_next_insertion(sim); }) {
+      const std::uint64_t next = inserter.steps_to_next_insertion(sim);
+      if (next > 0) steps = std::min(steps, next);
+    }
+    sim.run(steps);
     const double ke = ke_per_particle();
     if (opt.progress) opt.progress(sim.time(), inserter.inserted(), ke);
     if (inserter.done() && ke < opt.ke_per_particle) {

@@ -17,6 +17,7 @@
 #include "grainline/deposition/inserter.hpp"
 #include "grainline/deposition/pour.hpp"
 #include "grainline/deposition/region.hpp"
+#include "grainline/deposition/scene_inserter.hpp"
 #include "grainline/particles/size_distribution.hpp"
 #include "grainline/simulation.hpp"
 
@@ -34,6 +35,9 @@ struct SceneCommon {
   NeighborMethod neighbor = NeighborMethod::cell_list;
   double skin = 0.1;                                     // in d_p
   SleepOptions sleep{};  // skipping settled work: off unless asked (it moves results a little)
+  /// How grains enter: LAMMPS fix pour's protocol (default; the paper poured with LAMMPS)
+  /// or the batch protocol (fill to the fraction once the region is clear).
+  InserterKind inserter = InserterKind::pour;
 };
 
 /// dt of the paper: t_coll of two d_p particles / 50, paper eq. (8).
@@ -45,7 +49,7 @@ inline double paper_dt(const contact::ContactParams& p, double d, double density
 template <int D, class Region, class Law, class Stepper = integrate::VelocityVerlet>
 struct Deposit {
   Simulation<D, Law, Stepper> sim;
-  BatchInserter<D, Region> inserter;
+  SceneInserter<D, Region> inserter;
   double base_top = 0;  // height of the base surface (top of the base particles), m
   double d = k_paper_diameter;
   std::string description;
@@ -62,6 +66,29 @@ Simulation<D, Law, Stepper> make_sim(const SceneCommon& c, const Domain<D>& dom)
   Simulation<D, Law, Stepper> sim(Law(c.contact), paper_dt(c.contact, c.d, o.density, c.steps_per_collision), o);
   sim.rng().reseed(c.seed);
   return sim;
+}
+/// The scene's inserter: fix pour (grains at rest at the top of the region, nper from the
+/// largest grain, every nfreq steps) or the batch protocol, on the same region, sizes,
+/// fraction and total. accept_short_batch is the batch protocol's (fix pour always
+/// accepts a short batch and warns).
+template <int D, class Region>
+SceneInserter<D, Region> make_inserter(const SceneCommon& c, const Region& region, double fraction,
+                                       double accept_short_batch = 0.9) {
+  if (c.inserter == InserterKind::pour) {
+    typename FixPourInserter<D, Region>::Config pc;
+    pc.region = region;
+    pc.sizes = c.sizes;
+    pc.fraction = fraction;
+    pc.total = c.particles;
+    return SceneInserter<D, Region>(FixPourInserter<D, Region>(pc));
+  }
+  typename BatchInserter<D, Region>::Config bc;
+  bc.region = region;
+  bc.sizes = c.sizes;
+  bc.fraction = fraction;
+  bc.total = c.particles;
+  bc.accept_short_batch = accept_short_batch;
+  return SceneInserter<D, Region>(BatchInserter<D, Region>(bc));
 }
 inline void check_common(const SceneCommon& c) {
   require(c.particles > 0, "scene: number of particles must be > 0");
@@ -139,18 +166,14 @@ Deposit<2, BoxRegion<2>, Law, Stepper> make_pile_2d(const PileConfig& c) {
     region.hi.y() += shift;
   }
   const Domain<2> dom = Domain<2>::box(Vec2(-(hw + 5) * d, -5 * d), Vec2((hw + 5) * d, region.hi.y() + 5 * d));
-  typename BatchInserter<2, BoxRegion<2>>::Config ic;
-  ic.region = region;
-  ic.sizes = c.sizes;
-  ic.fraction = fraction;
-  // 0.4 in a 10 x 10 d_p box is close to what random insertion can reach there (the
-  // jamming limit of random disks is ~0.55 in the plane, and the box's edges keep the
-  // centres out of ~19 % of it): batches jam at 0.87-1 of the target (one in ~500 below
-  // 0.9 in 3000-grain piles), and are poured short, as LAMMPS fix pour does.
-  if (c.source == PileSource::narrow_b) ic.accept_short_batch = 0.8;
-  ic.total = c.particles;
+  // Batch protocol, (b): 0.4 in a 10 x 10 d_p box is close to what random insertion can
+  // reach there (the jamming limit of random disks is ~0.55 in the plane, and the box's
+  // edges keep the centres out of ~19 % of it): batches jam at 0.87-1 of the target (one
+  // in ~500 below 0.9 in 3000-grain piles), and are poured short. Fix pour asks for 0.4
+  // counted with the largest grain, 0.28 in fact, which fits.
+  const double accept_short = c.source == PileSource::narrow_b ? 0.8 : 0.9;
   Deposit<2, BoxRegion<2>, Law, Stepper> dep{detail::make_sim<2, Law, Stepper>(c, dom),
-                                            BatchInserter<2, BoxRegion<2>>(ic), 0.5 * d, d,
+                                            detail::make_inserter<2>(c, region, fraction, accept_short), 0.5 * d, d,
                                             std::string("2D pile, ") + to_string(c.source)};
   const int nbase = 2 * static_cast<int>(std::ceil(hw)) + 1;
   for (const auto& x : base_line_2d(nbase, d, 0.0)) dep.sim.add_particle(x, 0.5 * d, Role::base);
@@ -175,13 +198,8 @@ Deposit<3, CylinderRegion, Law> make_pile_3d(const PileConfig& c) {
   }
   Domain<3> dom = Domain<3>::box(Vec3(-(hw + 5) * d, -(hw + 5) * d, -5 * d),
                                  Vec3((hw + 5) * d, (hw + 5) * d, region.z1 + 5 * d));
-  typename BatchInserter<3, CylinderRegion>::Config ic;
-  ic.region = region;
-  ic.sizes = c.sizes;
-  ic.fraction = 0.1;
-  ic.total = c.particles;
-  Deposit<3, CylinderRegion, Law> dep{detail::make_sim<3, Law>(c, dom), BatchInserter<3, CylinderRegion>(ic), 0.5 * d,
-                                      d, std::string("3D pile, ") + to_string(c.source)};
+  Deposit<3, CylinderRegion, Law> dep{detail::make_sim<3, Law>(c, dom), detail::make_inserter<3>(c, region, 0.1),
+                                      0.5 * d, d, std::string("3D pile, ") + to_string(c.source)};
   for (const auto& x : triangular_base_disc(hw * d, d, 0.0)) dep.sim.add_particle(x, 0.5 * d, Role::base);
   return dep;
 }
@@ -248,13 +266,8 @@ Deposit<2, BoxRegion<2>, Law> make_silo_2d(SiloConfig c) {
   const BoxRegion<2> region{Vec2(-(0.5 * W - 1) * d, y0 * d), Vec2((0.5 * W - 1) * d, (y0 + 100) * d)};
   const double top = y0 + 100;
   const Domain<2> dom = Domain<2>::box(Vec2(-(0.5 * W + 5) * d, -5 * d), Vec2((0.5 * W + 5) * d, (top + 5) * d));
-  typename BatchInserter<2, BoxRegion<2>>::Config ic;
-  ic.region = region;
-  ic.sizes = c.sizes;
-  ic.fraction = 0.2;
-  ic.total = c.particles;
-  Deposit<2, BoxRegion<2>, Law> dep{detail::make_sim<2, Law>(c, dom), BatchInserter<2, BoxRegion<2>>(ic), 0.5 * d, d,
-                                    std::string("2D silo, ") + to_string(c.walls)};
+  Deposit<2, BoxRegion<2>, Law> dep{detail::make_sim<2, Law>(c, dom), detail::make_inserter<2>(c, region, 0.2), 0.5 * d,
+                                    d, std::string("2D silo, ") + to_string(c.walls)};
   auto& sim = dep.sim;
   const int nb = static_cast<int>(std::lround(W));
   for (const auto& x : base_line_2d(nb, d, 0.0)) sim.add_particle(x, 0.5 * d, Role::base);
@@ -283,13 +296,8 @@ Deposit<3, BoxRegion<3>, Law> make_silo_3d(SiloConfig c) {
   const double top = z0 + 100;
   const Domain<3> dom = Domain<3>::box(Vec3(-(0.5 * W + 5) * d, -(0.5 * L + 5) * d, -5 * d),
                                        Vec3((0.5 * W + 5) * d, (0.5 * L + 5) * d, (top + 5) * d));
-  typename BatchInserter<3, BoxRegion<3>>::Config ic;
-  ic.region = region;
-  ic.sizes = c.sizes;
-  ic.fraction = 0.1;
-  ic.total = c.particles;
-  Deposit<3, BoxRegion<3>, Law> dep{detail::make_sim<3, Law>(c, dom), BatchInserter<3, BoxRegion<3>>(ic), 0.5 * d, d,
-                                    std::string("3D silo, ") + to_string(c.walls)};
+  Deposit<3, BoxRegion<3>, Law> dep{detail::make_sim<3, Law>(c, dom), detail::make_inserter<3>(c, region, 0.1), 0.5 * d,
+                                    d, std::string("3D silo, ") + to_string(c.walls)};
   auto& sim = dep.sim;
   for (const auto& x : triangular_lattice(Vec3(-0.5 * W * d + 0.5 * d, -0.5 * L * d + 0.5 * d, 0), Vec3::UnitX(),
                                           Vec3::UnitY(), (W - 1) * d, (L - 1) * d, d))
@@ -346,12 +354,7 @@ HopperDeposit<Law> make_hopper_2d(const HopperConfig& c) {
   const double hw = c.base_half_width > 0 ? c.base_half_width : std::max(1.25 * R + 10, half + 5);
   const BoxRegion<2> region{Vec2(-(half - 2) * d, (y_top + 2) * d), Vec2((half - 2) * d, (y_top + 12) * d)};
   const Domain<2> dom = Domain<2>::box(Vec2(-(hw + 5) * d, -5 * d), Vec2((hw + 5) * d, (y_top + 17) * d));
-  typename BatchInserter<2, BoxRegion<2>>::Config ic;
-  ic.region = region;
-  ic.sizes = c.sizes;
-  ic.fraction = 0.2;
-  ic.total = c.particles;
-  HopperDeposit<Law> h{{detail::make_sim<2, Law>(c, dom), BatchInserter<2, BoxRegion<2>>(ic), 0.5 * d, d,
+  HopperDeposit<Law> h{{detail::make_sim<2, Law>(c, dom), detail::make_inserter<2>(c, region, 0.2), 0.5 * d, d,
                         "2D pile, hopper discharge"},
                        y_o * d};
   auto& sim = h.dep.sim;
