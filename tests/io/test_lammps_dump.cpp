@@ -191,9 +191,24 @@ TEST_CASE("LAMMPS dump: frames, ids, roles, weights") {
         doctest::Approx(sphere_mass(0.005, 2500.0) * 9.81).epsilon(1e-15));
   CHECK(net.position[0].x() == doctest::Approx(-0.1).epsilon(1e-15));
   CHECK(net.position[0].y() == 0.0);
-  // Without roles, everything is bulk.
-  const auto plain = io::read_lammps_dump<2>(k_atoms);
-  CHECK(plain.network.total_weight(Role::bulk) > plain.network.total_weight(Role::base));
+  // Without roles the frame has no base: refused, naming the types present and the fix
+  // (a forgotten type_roles used to give an all-bulk packing and a random walk that
+  // strands every grain, silently).
+  auto msg = error_of([&] { io::read_lammps_dump<2>(k_atoms); });
+  CHECK(msg.find(k_atoms + ": timestep 160000: no atom is a base or wall particle (atom "
+                 "types 1 (45 atoms), 2 (21 atoms); type_roles not set)") == 0);
+  CHECK(msg.find("LammpsReadOptions::type_roles (e.g. {{2, Role::base}}") != std::string::npos);
+  // A role for a type no atom has is a typo, not a choice.
+  auto typo = base_is_type_2();
+  typo.type_roles[3] = Role::wall;
+  CHECK(error_of([&] { io::read_lammps_dump<2>(k_atoms, typo); })
+            .find("type_roles gives type 3 the role wall but no atom has type 3 (atom types "
+                  "1 (45 atoms), 2 (21 atoms))") != std::string::npos);
+  // Asked for: everything bulk.
+  io::LammpsReadOptions all_bulk;
+  all_bulk.allow_no_boundary = true;
+  const auto plain = io::read_lammps_dump<2>(k_atoms, all_bulk);
+  CHECK(plain.network.total_weight(Role::bulk) > 0);
   CHECK(plain.network.total_weight(Role::base) == 0.0);
   opt.timestep = 12345;
   CHECK_THROWS_WITH_AS(io::read_lammps_dump<2>(k_atoms, opt),
@@ -219,7 +234,8 @@ TEST_CASE("LAMMPS dump: diameter, density, scaled coordinates, 3D, periodic pair
       "7 3 0.0015"});
   io::LammpsReadOptions opt;
   opt.local = io::LammpsLocalColumns{"id1", "id2", "d", "", {"", "", ""}, {"", "", ""}};
-  opt.normal_stiffness = 2e3;
+  opt.normal_stiffness = 2e3;  // no force dumped: F_n = k_n overlap, as asked
+  opt.allow_no_boundary = true;
   const auto f = io::read_lammps_dump<3>(atoms, pairs, opt);
   REQUIRE(f.network.size() == 2);
   CHECK(f.ids[0] == 3);
@@ -232,6 +248,7 @@ TEST_CASE("LAMMPS dump: diameter, density, scaled coordinates, 3D, periodic pair
   CHECK(c.overlap == doctest::Approx(0.0005).epsilon(1e-12));
   CHECK(c.normal.isApprox(Vec3(1, 0, 0), 1e-12));  // from 0.0995 across x = 0.1 to 0.101
   CHECK(c.fn == doctest::Approx(2e3 * 0.0005).epsilon(1e-12));  // F_n = k_n overlap
+  CHECK(f.fn_source == io::NormalForceSource::stiffness);
   CHECK(f.network.gravity_direction == Vec3(0, 0, -1));
 }
 
@@ -328,7 +345,7 @@ TEST_CASE("LAMMPS dump: malformed input gives errors naming file:line:column") {
               .find("cannot read LAMMPS dump") != std::string::npos);
     CHECK(error_of([&] { io::read_lammps_dump<2>(k_pairs); }).find("is this the local dump?") !=
           std::string::npos);
-    CHECK(error_of([&] { io::read_lammps_dump<2>(k_atoms, k_atoms); })
+    CHECK(error_of([&] { io::read_lammps_dump<2>(k_atoms, k_atoms, base_is_type_2()); })
               .find("is this the atom dump?") != std::string::npos);
   }
 }
@@ -342,14 +359,14 @@ TEST_CASE("LAMMPS local dump: bad pairs and mismatched files are caught") {
   auto bad = pl;
   bad[row] = replace_field(bad[row], 1, "999");
   auto path = write_lines("unknown_atom.dump", bad);
-  auto msg = error_of([&] { io::read_lammps_dump<2>(k_atoms, path); });
+  auto msg = error_of([&] { io::read_lammps_dump<2>(k_atoms, path, base_is_type_2()); });
   CHECK(msg.find(where(path, row, field_column(bad[row], 1)) + "column 'c_pid[2]': atom id 999") ==
         0);
   // A local dump without the atom dump's timestep (its last frame cut off).
   const std::size_t last = last_line(pl, "ITEM: TIMESTEP");
   path = write_lines("old_pairs.dump", std::vector<std::string>(pl.begin(), pl.begin() +
                                                                  static_cast<std::ptrdiff_t>(last)));
-  CHECK(error_of([&] { io::read_lammps_dump<2>(k_atoms, path); })
+  CHECK(error_of([&] { io::read_lammps_dump<2>(k_atoms, path, base_is_type_2()); })
             .find("no frame at timestep 160000") != std::string::npos);
   // Positions that do not fit the dump's distances (an atom moved by 1e-4 m, ten times
   // the 1e-3 (R_a + R_b) consistency bound): a hint that the files do not belong together.
@@ -371,13 +388,13 @@ TEST_CASE("LAMMPS local dump: bad pairs and mismatched files are caught") {
       atoms[i] = replace_field(atoms[i], 2, xs.str());
     }
   path = write_lines("moved_atoms.dump", atoms);
-  msg = error_of([&] { io::read_lammps_dump<2>(path, k_pairs); });
+  msg = error_of([&] { io::read_lammps_dump<2>(path, k_pairs, base_is_type_2()); });
   CHECK(msg.find(k_pairs + ":") == 0);
-  CHECK(msg.find("are the atom and local dumps from the same run and timestep?") !=
+  CHECK(msg.find("are the atom and local dumps from the same run and timestep") !=
         std::string::npos);
   // Columns named wrong.
   auto opt = base_is_type_2();
-  opt.local.distance = "c_dist";
+  opt.local.emplace().distance = "c_dist";
   msg = error_of([&] { io::read_lammps_dump<2>(k_atoms, k_pairs, opt); });
   CHECK(msg.find(where(k_pairs, head, 1)) == 0);
   CHECK(msg.find("no column 'c_dist'") != std::string::npos);
@@ -386,6 +403,277 @@ TEST_CASE("LAMMPS local dump: bad pairs and mismatched files are caught") {
   bad = pl;
   bad[row] = replace_field(bad[row], 3, "-nan");
   path = write_lines("nan_pairs.dump", bad);
-  msg = error_of([&] { io::read_lammps_dump<2>(k_atoms, path); });
+  msg = error_of([&] { io::read_lammps_dump<2>(k_atoms, path, base_is_type_2()); });
   CHECK(msg.find(where(path, row, field_column(bad[row], 3)) + "column 'c_pfc[2]'") == 0);
+}
+
+namespace {
+
+// The pairs dump with its ENTRIES header replaced and each row's values picked (by
+// 0-based field index of the original c_pid[1] c_pid[2] c_pfc[1..8] rows) or computed.
+std::string rewrite_pairs(const std::string& name, const std::string& header,
+                          const std::function<std::string(const std::vector<std::string>&)>& row) {
+  auto lines = read_lines(k_pairs);
+  bool in_rows = false;
+  for (auto& l : lines) {
+    if (l.rfind("ITEM: ENTRIES", 0) == 0) {
+      l = "ITEM: ENTRIES " + header;
+      in_rows = true;
+    } else if (l.rfind("ITEM:", 0) == 0) {
+      in_rows = false;
+    } else if (in_rows) {
+      std::istringstream is(l);
+      std::vector<std::string> f;
+      for (std::string v; is >> v;) f.push_back(v);
+      l = row(f);
+    }
+  }
+  return write_lines(name, lines);
+}
+
+std::function<std::string(const std::vector<std::string>&)> pick(std::vector<int> fields) {
+  return [fields](const std::vector<std::string>& f) {
+    std::string s;
+    for (int k : fields) s += (s.empty() ? "" : " ") + f[static_cast<std::size_t>(k)];
+    return s;
+  };
+}
+
+// Downward force of the contacts on the base particles; normal parts only if asked.
+double base_load(const ContactNetwork<2>& net, bool normal_only = false) {
+  double load = 0;
+  for (auto c : net.contacts) {
+    if (normal_only) c.ft = Vec2::Zero();
+    if (net.role[c.a] == Role::base) load += c.force_on_a().dot(net.gravity_direction);
+    if (net.role[c.b] == Role::base) load += c.force_on_b().dot(net.gravity_direction);
+  }
+  return load;
+}
+
+}  // namespace
+
+TEST_CASE("LAMMPS local dump: common pair/local layouts are recognised from the ENTRIES header") {
+  const auto ref = io::read_lammps_dump<2>(k_atoms, k_pairs, base_is_type_2());
+  REQUIRE(ref.network.contacts.size() == 78);
+  CHECK(ref.fn_source == io::NormalForceSource::force_column);
+  CHECK(ref.local_layout.find("dist force fx fy fz p1 p2 p3 (recognised from 8 columns c_pfc)") !=
+        std::string::npos);
+  // Same pairs and overlaps as the reference; F_n to `fn_tol` relative.
+  auto same_network = [&](const io::LammpsFrame<2>& f, double fn_tol) {
+    REQUIRE(f.network.contacts.size() == ref.network.contacts.size());
+    for (std::size_t c = 0; c < f.network.contacts.size(); ++c) {
+      const auto& x = f.network.contacts[c];
+      const auto& r = ref.network.contacts[c];
+      REQUIRE(x.a == r.a);
+      REQUIRE(x.b == r.b);
+      CHECK(x.overlap == r.overlap);  // same dist column, or the same positions
+      CHECK(std::abs(x.fn - r.fn) <= fn_tol * r.fn);
+    }
+  };
+  SUBCASE("other compute ids") {
+    const auto path = rewrite_pairs("ids.dump", "c_7[1] c_7[2] c_f[1] c_f[2] c_f[3] c_f[4] c_f[5] "
+                                    "c_f[6] c_f[7] c_f[8]", pick({0, 1, 2, 3, 4, 5, 6, 7, 8, 9}));
+    const auto f = io::read_lammps_dump<2>(k_atoms, path, base_is_type_2());
+    same_network(f, 0);
+    CHECK(f.local_layout.find("recognised from 8 columns c_f") != std::string::npos);
+    CHECK(f.network.contacts[5].ft == ref.network.contacts[5].ft);
+  }
+  SUBCASE("self-describing names, any order") {
+    const auto path = rewrite_pairs("named.dump", "force patom2 patom1 dist fx fy fz",
+                                    pick({3, 1, 0, 2, 4, 5, 6}));
+    const auto f = io::read_lammps_dump<2>(k_atoms, path, base_is_type_2());
+    same_network(f, 0);
+    CHECK(f.local_layout.find("named columns") == 0);
+  }
+  SUBCASE("dist fx fy fz: F_n is the force vector projected on the line of centres") {
+    // LAMMPS's documented `compute pair/local dist fx fy fz`, no force column. The vector
+    // is along the line of centres to ~1e-16 (17 printed digits), so its projection equals
+    // the force column to a few ulps: 1e-13 relative.
+    const auto path = rewrite_pairs("dfxyz.dump", "c_pid[1] c_pid[2] c_pfc[1] c_pfc[2] c_pfc[3] "
+                                    "c_pfc[4]", pick({0, 1, 2, 4, 5, 6}));
+    const auto f = io::read_lammps_dump<2>(k_atoms, path, base_is_type_2());
+    same_network(f, 1e-13);
+    CHECK(f.fn_source == io::NormalForceSource::force_vector);
+    CHECK(f.local_layout.find("compute pair/local dist fx fy fz (recognised") == 0);
+    // No p1 p2 p3 here, so no tangential forces (has_tangential says so): the base's
+    // normal load is the reference's normal load; friction carries the rest of the
+    // weight (measured 2.8 % of T_W).
+    CHECK(!f.has_tangential);
+    CHECK(ref.has_tangential);
+    CHECK(base_load(f.network) == doctest::Approx(base_load(ref.network, true)).epsilon(1e-13));
+    CHECK(base_load(ref.network) == doctest::Approx(ref.network.total_weight(Role::bulk)).epsilon(1e-5));
+    CHECK(base_load(f.network) < 0.98 * f.network.total_weight(Role::bulk));
+  }
+  SUBCASE("force fx fy fz: the reading with dist fails its check, the next one is taken") {
+    const auto path = rewrite_pairs("ffxyz.dump", "c_pid[1] c_pid[2] c_pfc[1] c_pfc[2] c_pfc[3] "
+                                    "c_pfc[4]", pick({0, 1, 3, 4, 5, 6}));
+    const auto f = io::read_lammps_dump<2>(k_atoms, path, base_is_type_2());
+    // No dist column: overlaps from the 17-digit positions, which the reference's dist
+    // matches to 1e-16 m (the first test case).
+    REQUIRE(f.network.contacts.size() == ref.network.contacts.size());
+    for (std::size_t c = 0; c < f.network.contacts.size(); ++c) {
+      CHECK(std::abs(f.network.contacts[c].overlap - ref.network.contacts[c].overlap) <= 1e-16);
+      CHECK(f.network.contacts[c].fn == ref.network.contacts[c].fn);
+    }
+    CHECK(f.local_layout.find("compute pair/local force fx fy fz (recognised") == 0);
+  }
+  SUBCASE("dist eng fx fy fz: an energy where a force could be is caught by the force vector") {
+    // eng = k_n overlap^2 / 2 (the Hookean spring's energy): read as `force`, it disagrees
+    // with the vector's normal part, so `dist eng fx fy fz` is taken.
+    const auto path = rewrite_pairs(
+        "deng.dump", "c_pid[1] c_pid[2] c_pfc[1] c_pfc[2] c_pfc[3] c_pfc[4] c_pfc[5]",
+        [](const std::vector<std::string>& v) {
+          const double overlap = 0.01 - std::stod(v[2]);  // only for a non-zero value
+          std::ostringstream os;
+          os.precision(17);
+          os << v[0] << " " << v[1] << " " << v[2] << " " << 0.5e5 * overlap * overlap << " "
+             << v[4] << " " << v[5] << " " << v[6];
+          return os.str();
+        });
+    const auto f = io::read_lammps_dump<2>(k_atoms, path, base_is_type_2());
+    same_network(f, 1e-13);
+    CHECK(f.local_layout.find("compute pair/local dist eng fx fy fz (recognised") == 0);
+  }
+}
+
+TEST_CASE("LAMMPS local dump: a plain LAMMPS dump (%g, index column, dist fx fy fz) reads as is") {
+  // tests/data/lammps/in.settle2d_plain: the same run as in.settle2d, dumped with LAMMPS's
+  // defaults. Nothing but the base type is said.
+  const std::string atoms = GRAINLINE_TEST_DATA_DIR "/lammps/plain_atoms.dump";
+  const std::string pairs = GRAINLINE_TEST_DATA_DIR "/lammps/plain_pairs.dump";
+  const auto f = io::read_lammps_dump<2>(atoms, pairs, base_is_type_2());
+  const auto ref = io::read_lammps_dump<2>(k_atoms, k_pairs, base_is_type_2());
+  CHECK(f.timestep == 160000);
+  CHECK(f.fn_source == io::NormalForceSource::force_vector);
+  CHECK(f.local_layout.find("compute pair/local dist fx fy fz (recognised from 4 columns c_1)") ==
+        0);
+  // The run is deterministic, so it is the 17-digit run's final frame to 6 digits: the
+  // same contacts (filtered on the 6-digit dist: the smallest overlap, 3.3e-8 m, is 7
+  // units of its last digit), F_n to the rounding of 6-digit fx, fy plus normals from
+  // 6-digit positions (1e-7 m over 0.01 m): 1e-4 relative bounds both.
+  REQUIRE(f.network.contacts.size() == ref.network.contacts.size());
+  for (std::size_t c = 0; c < f.network.contacts.size(); ++c) {
+    const auto& x = f.network.contacts[c];
+    const auto& r = ref.network.contacts[c];
+    REQUIRE(f.ids[static_cast<std::size_t>(x.a)] == ref.ids[static_cast<std::size_t>(r.a)]);
+    REQUIRE(f.ids[static_cast<std::size_t>(x.b)] == ref.ids[static_cast<std::size_t>(r.b)]);
+    CHECK(std::abs(x.fn - r.fn) <= 1e-4 * r.fn);
+  }
+  CHECK(base_load(f.network) == doctest::Approx(base_load(ref.network, true)).epsilon(1e-4));
+  auto by_force = base_is_type_2();
+  by_force.filter = io::PairFilter::force;  // non-zero force vector
+  CHECK(io::read_lammps_dump<2>(atoms, pairs, by_force).network.contacts.size() ==
+        f.network.contacts.size());
+}
+
+TEST_CASE("LAMMPS local dump: what cannot be computed is refused, naming the column or option") {
+  const std::size_t head = last_line(read_lines(k_pairs), "ITEM: ENTRIES");
+  // Only the distance: `compute pfc all pair/local dist`, dumped as the bare c_pfc.
+  const auto dist_only = rewrite_pairs("dist_only.dump", "c_pid[1] c_pid[2] c_pfc", pick({0, 1, 2}));
+  auto opt = base_is_type_2();
+  auto msg = error_of([&] { io::read_lammps_dump<2>(k_atoms, dist_only, opt); });
+  CHECK(msg.find(where(dist_only, head, 1) + "cannot tell the columns of 'ITEM: ENTRIES c_pid[1] "
+                 "c_pid[2] c_pfc': 1 columns of c_pfc match no common pair/local layout") == 0);
+  CHECK(msg.find("LammpsReadOptions::pair_local_keywords") != std::string::npos);
+  opt.pair_local_keywords = "dist";
+  msg = error_of([&] { io::read_lammps_dump<2>(k_atoms, dist_only, opt); });
+  CHECK(msg.find(dist_only + ": the local dump has no normal force: no 'force' column and no "
+                 "force vector (fx fy) among its columns (c_pid[1] c_pid[2] c_pfc;") == 0);
+  CHECK(msg.find("or set LammpsReadOptions::normal_stiffness") != std::string::npos);
+  // Asked for: F_n = k_n overlap. At rest that is the dumped force to 1e-4 (first test
+  // case), so the base's normal load is the dumped one's to 1e-4.
+  opt.normal_stiffness = 1e5;
+  const auto est = io::read_lammps_dump<2>(k_atoms, dist_only, opt);
+  CHECK(est.fn_source == io::NormalForceSource::stiffness);
+  CHECK(est.network.contacts.size() == 78);
+  const auto ref = io::read_lammps_dump<2>(k_atoms, k_pairs, base_is_type_2());
+  CHECK(base_load(est.network) == doctest::Approx(base_load(ref.network, true)).epsilon(1e-4));
+  // A stiffness and a dumped force: which one to believe would be a guess.
+  auto both = base_is_type_2();
+  both.normal_stiffness = 1e5;
+  CHECK(error_of([&] { io::read_lammps_dump<2>(k_atoms, k_pairs, both); })
+            .find("the local dump has the normal force (c_pfc[2]) and normal_stiffness is set "
+                  "too") != std::string::npos);
+  // Keywords that do not fit the columns.
+  auto wrong = base_is_type_2();
+  wrong.pair_local_keywords = "dist force";
+  CHECK(error_of([&] { io::read_lammps_dump<2>(k_atoms, k_pairs, wrong); })
+            .find("pair_local_keywords 'dist force' has 2 keywords, the dump 8 columns of c_pfc") !=
+        std::string::npos);
+  wrong.pair_local_keywords = "dist force fx fy fz p1 p2 torque";
+  CHECK(error_of([&] { io::read_lammps_dump<2>(k_atoms, k_pairs, wrong); })
+            .find("'torque' is not a compute pair/local keyword") != std::string::npos);
+  wrong.local = io::LammpsLocalColumns{};
+  wrong.pair_local_keywords = "dist";
+  CHECK(error_of([&] { io::read_lammps_dump<2>(k_atoms, k_pairs, wrong); })
+            .find("set either LammpsReadOptions::local or pair_local_keywords") != std::string::npos);
+  // No atom-id columns.
+  const auto no_ids = rewrite_pairs("no_ids.dump", "c_pfc[1] c_pfc[2] c_pfc[3] c_pfc[4]",
+                                    pick({2, 3, 4, 5}));
+  CHECK(error_of([&] { io::read_lammps_dump<2>(k_atoms, no_ids, base_is_type_2()); })
+            .find("no atom-id columns (patom1 patom2, or c_P[1] c_P[2] of compute "
+                  "property/local)") != std::string::npos);
+  // Four values in an order no common layout has (fx and fy swapped): every reading
+  // fails its cross-check, and the message lists what each one hit.
+  const auto swapped = rewrite_pairs("swapped.dump", "c_pid[1] c_pid[2] c_pfc[1] c_pfc[2] c_pfc[3] "
+                                     "c_pfc[4]", pick({0, 1, 2, 5, 4, 6}));
+  msg = error_of([&] { io::read_lammps_dump<2>(k_atoms, swapped, base_is_type_2()); });
+  CHECK(msg.find(where(swapped, head, 1) + "no common compute pair/local layout fits") == 0);
+  CHECK(msg.find("compute pair/local dist fx fy fz (recognised from 4 columns c_pfc)") !=
+        std::string::npos);
+  CHECK(msg.find("compute pair/local force fx fy fz (recognised from 4 columns c_pfc)") !=
+        std::string::npos);
+  CHECK(msg.find("is not along their line of centres") != std::string::npos);
+  // ... and with the right keywords it reads.
+  auto said = base_is_type_2();
+  said.pair_local_keywords = "dist fy fx fz";
+  CHECK(io::read_lammps_dump<2>(k_atoms, swapped, said).network.contacts.size() == 78);
+}
+
+TEST_CASE("LAMMPS dump: any frame by index or timestep, and every frame in order") {
+  io::LammpsDump<2> dump(k_atoms, k_pairs, base_is_type_2());
+  REQUIRE(dump.size() == 5);
+  CHECK(dump.timesteps() == std::vector<std::int64_t>{0, 40000, 80000, 120000, 160000});
+  // Every frame's local dump is its own: the pairs equal geometric detection on that
+  // frame's positions (a frame read against another's positions fails the dist check).
+  std::vector<std::int64_t> seen;
+  dump.for_each([&](io::LammpsFrame<2>&& f) {
+    CHECK(f.index == seen.size());
+    seen.push_back(f.timestep);
+    auto g = f.network;
+    ContactDetection det;
+    det.boundary_pairs = false;
+    detect_contacts(g, det);
+    REQUIRE(g.contacts.size() == f.network.contacts.size());
+    for (std::size_t c = 0; c < g.contacts.size(); ++c) {
+      CHECK(g.contacts[c].a == f.network.contacts[c].a);
+      CHECK(g.contacts[c].b == f.network.contacts[c].b);
+    }
+  });
+  CHECK(seen == dump.timesteps());
+  const auto by_index = dump.frame(2), by_step = dump.at_timestep(80000);
+  CHECK(by_index.timestep == 80000);
+  CHECK(by_index.network.position == by_step.network.position);
+  CHECK(by_index.network.contacts.size() == by_step.network.contacts.size());
+  CHECK(!by_index.network.contacts.empty());
+  auto opt = base_is_type_2();
+  opt.frame = 1;
+  CHECK(io::read_lammps_dump<2>(k_atoms, k_pairs, opt).timestep == 40000);
+  opt.frame = 9;
+  CHECK(error_of([&] { io::read_lammps_dump<2>(k_atoms, opt); })
+            .find("frame 9 asked for, the dump has 5 frames (0 to 4)") != std::string::npos);
+  opt.timestep = 40000;
+  CHECK(error_of([&] { io::read_lammps_dump<2>(k_atoms, opt); })
+            .find("set LammpsReadOptions::frame or timestep, not both") != std::string::npos);
+  // A local dump with fewer frames is matched by timestep.
+  const auto pl = read_lines(k_pairs);
+  std::size_t cut = 0;
+  for (std::size_t i = 0, seen_steps = 0; i < pl.size(); ++i)
+    if (pl[i] == "ITEM: TIMESTEP" && ++seen_steps == 4) cut = i;
+  const auto tail = write_lines("tail_pairs.dump", std::vector<std::string>(
+                                    pl.begin() + static_cast<std::ptrdiff_t>(cut), pl.end()));
+  io::LammpsDump<2> partial(k_atoms, tail, base_is_type_2());
+  CHECK(partial.frame(4).network.contacts.size() == 78);
+  CHECK(partial.frame(3).timestep == 120000);
+  CHECK(error_of([&] { partial.frame(1); }).find("no frame at timestep 40000") != std::string::npos);
 }
