@@ -1,10 +1,11 @@
 // Contact lines and force lines of a 2D LAMMPS packing (paper Figs 2-3), from its dumps:
 //
 //   contact_lines ATOMS.dump [PAIRS.dump] [--out DIR] [--base-type T] [--kn K] [--cell H]
+//                 [--pair-local KEYWORDS]
 //
 // With PAIRS.dump (compute property/local + pair/local, see io/lammps_dump.hpp) the
-// contacts and forces are LAMMPS's; without, contacts are found geometrically and F_n is
-// estimated as K overlap. Writes DIR/particles.csv, contact_field.csv, force_field.csv,
+// contacts and forces are LAMMPS's, its columns recognised from its header; without, contacts
+// are found geometrically and F_n is estimated as K overlap. Writes DIR/particles.csv, contact_field.csv, force_field.csv,
 // layering_field.csv, contact_lines.csv, force_lines.csv, particles.vtk, contacts.vtk;
 // scripts/plot_contact_lines.py draws them.
 #include <cstdio>
@@ -22,10 +23,12 @@ namespace {
 int usage() {
   std::fprintf(stderr,
                "usage: contact_lines ATOMS.dump [PAIRS.dump] [--out DIR] [--base-type T]\n"
-               "                     [--kn K] [--cell H]\n"
+               "                     [--kn K] [--cell H] [--pair-local KEYWORDS]\n"
                "  --out DIR       output directory (default: contact_lines_out)\n"
                "  --base-type T   LAMMPS atom type of the fixed base particles (default 2)\n"
                "  --kn K          F_n = K overlap when there is no pair dump (default 1e5)\n"
+               "  --pair-local KEYWORDS  keywords of the pair dump's compute pair/local, e.g.\n"
+               "                  \"dist fx fy fz\" (default: recognised from its header)\n"
                "  --cell H        cell size of the fields, m (default d_p = 0.01)\n");
   return 2;
 }
@@ -53,6 +56,7 @@ int main(int argc, char** argv) try {
   std::string out = "contact_lines_out";
   int base_type = 2;
   double kn = 1e5, cell = k_paper_diameter;
+  std::string pair_local;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -63,6 +67,7 @@ int main(int argc, char** argv) try {
     else if (a == "--base-type") base_type = std::stoi(value());
     else if (a == "--kn") kn = std::stod(value());
     else if (a == "--cell") cell = std::stod(value());
+    else if (a == "--pair-local") pair_local = value();
     else if (a == "-h" || a == "--help") return usage();
     else if (!a.empty() && a[0] == '-') return usage();
     else files.push_back(a);
@@ -72,10 +77,13 @@ int main(int argc, char** argv) try {
 
   io::LammpsReadOptions opt;
   opt.type_roles = {{base_type, Role::base}};
-  opt.normal_stiffness = kn;
+  opt.pair_local_keywords = pair_local;
+  // The pair dump's own forces, never an estimate in their place (the reader refuses a
+  // pair dump without them and says what to dump).
   auto frame = files.size() == 2 ? io::read_lammps_dump<2>(files[0], files[1], opt)
                                  : io::read_lammps_dump<2>(files[0], opt);
   auto& net = frame.network;
+  if (files.size() == 2) std::printf("pair dump read as %s\n", frame.local_layout.c_str());
   if (files.size() == 1) {
     ContactDetection det;
     det.normal_stiffness = kn;
