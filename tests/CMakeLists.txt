@@ -48,3 +48,12 @@ add_test(NAME consumer/find_package_against_install
            -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
            -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(consumer/find_package_against_install PROPERTIES TIMEOUT 600)
+
+# The LAMMPS round trip (tests/io/test_lammps_deck.cpp) runs a deck with lmp where it is
+# installed (Debian package lammps); without it only the deck's text is tested.
+find_program(GRAINLINE_LMP_EXECUTABLE lmp)
+if(GRAINLINE_LMP_EXECUTABLE AND TARGET io_test_lammps_deck)
+  target_compile_definitions(io_test_lammps_deck PRIVATE
+    GRAINLINE_LMP="${GRAINLINE_LMP_EXECUTABLE}")
+  message(STATUS "grainline: LAMMPS round-trip test with ${GRAINLINE_LMP_EXECUTABLE}")
+endif()

@@ -41,6 +41,7 @@
 #include "grainline/analysis/displacement.hpp"
 #include "grainline/analysis/streamline.hpp"
 #include "grainline/io/binary.hpp"
+#include "grainline/io/lammps_deck.hpp"
 #include "grainline/io/lammps_dump.hpp"
 #include "grainline/io/csv.hpp"
 #include "grainline/io/vtk.hpp"
