@@ -56,4 +56,10 @@ if(GRAINLINE_LMP_EXECUTABLE AND TARGET io_test_lammps_deck)
   target_compile_definitions(io_test_lammps_deck PRIVATE
     GRAINLINE_LMP="${GRAINLINE_LMP_EXECUTABLE}")
   message(STATUS "grainline: LAMMPS round-trip test with ${GRAINLINE_LMP_EXECUTABLE}")
+  # ... and the same deck on 2 ranks, as on a cluster (OpenMPI's mpirun).
+  find_program(GRAINLINE_MPIRUN_EXECUTABLE mpirun)
+  if(GRAINLINE_MPIRUN_EXECUTABLE)
+    target_compile_definitions(io_test_lammps_deck PRIVATE
+      GRAINLINE_MPIRUN="${GRAINLINE_MPIRUN_EXECUTABLE}")
+  endif()
 endif()

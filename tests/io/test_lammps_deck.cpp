@@ -358,3 +358,56 @@ TEST_CASE("LAMMPS deck: a pour protocol runs in lmp and reads back") {
   CHECK(geo.contacts.size() == f.network.contacts.size());
 }
 #endif
+
+#if defined(GRAINLINE_LMP) && defined(GRAINLINE_MPIRUN)
+TEST_CASE("LAMMPS deck: the same deck under mpirun -np 2 gives the serial run's network") {
+  // What a cluster run does, in small: two ranks split the box. Newton off lists a pair
+  // cut by the rank boundary once per rank at most; the reader drops repeats.
+  const auto sim = small_pile();
+  io::LammpsDeckOptions opt;
+  opt.name = "pile";
+  opt.steps = 40000;
+  opt.dump_every = 10000;
+  const auto serial = io::write_lammps_deck(sim, k_tmp + "/deck_serial", opt);
+  const auto ranks = io::write_lammps_deck(sim, k_tmp + "/deck_mpi", opt);
+  for (const auto* d : {&serial, &ranks}) {
+    std::filesystem::remove(d->atom_dump);
+    std::filesystem::remove(d->pair_dump);
+  }
+  // OpenMPI refuses root without these (containers, CI); other users are unaffected.
+  ::setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
+  ::setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
+  const std::string c1 = serial.command(GRAINLINE_LMP);
+  const std::string c2 = ranks.command(std::string(GRAINLINE_MPIRUN) + " --oversubscribe -np 2 " +
+                                       GRAINLINE_LMP);
+  REQUIRE_MESSAGE(std::system(c1.c_str()) == 0, c1);
+  REQUIRE_MESSAGE(std::system(c2.c_str()) == 0, c2);
+  io::LammpsDump<2> a(serial.atom_dump, serial.pair_dump, serial.read_options());
+  io::LammpsDump<2> b(ranks.atom_dump, ranks.pair_dump, ranks.read_options());
+  REQUIRE(a.size() == 5);
+  REQUIRE(b.timesteps() == a.timesteps());
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    const auto fa = a.frame(k), fb = b.frame(k);
+    REQUIRE(fb.network.size() == fa.network.size());
+    double dx = 0;
+    for (std::size_t i = 0; i < fa.network.size(); ++i)
+      dx = std::max(dx, (fa.network.position[i] - fb.network.position[i]).norm());
+    MESSAGE("step " << fa.timestep << ": serial vs 2 ranks max |dx| = " << dx << " m, "
+                    << fb.network.contacts.size() << " contacts, " << fb.pairs_duplicate
+                    << " repeated rows");
+    // Up to step 10 000 the split changes at most the order of force sums: 1e-12 m, as
+    // for LAMMPS against grainline (measured: the same bits on this machine).
+    if (fa.timestep <= 10000) CHECK(dx <= 1e-12);
+    // Whatever the trajectory, each rank-split frame's pairs are its geometric contacts.
+    auto geo = fb.network;
+    analysis::ContactDetection det;
+    det.boundary_pairs = false;
+    analysis::detect_contacts(geo, det);
+    REQUIRE(geo.contacts.size() == fb.network.contacts.size());
+    for (std::size_t c = 0; c < geo.contacts.size(); ++c) {
+      CHECK(geo.contacts[c].a == fb.network.contacts[c].a);
+      CHECK(geo.contacts[c].b == fb.network.contacts[c].b);
+    }
+  }
+}
+#endif
