@@ -288,7 +288,9 @@ LammpsDeck write_lammps_deck(const Simulation<D, Law, Stepper>& sim, const std::
     << Law::name() << ", dt " << g17(sim.dt()) << " s\n"
     << "# Run: lmp -in in." << opt.name << "   (a cluster: mpirun -np N lmp -in in." << opt.name
     << ")\n# Read back: io::LammpsDump<" << D << ">(\"" << opt.name << "_atoms.dump\", \""
-    << opt.name << "_pairs.dump\", deck.read_options())\n";
+    << opt.name << "_pairs.dump\", deck.read_options())\n"
+    << "# Types: 1 mobile bulk, 2 fixed base, 3 fixed wall (read options: type_roles = "
+       "{{2, Role::base}, {3, Role::wall}} for the types present, default local columns)\n";
   for (const auto& note : deck.notes) f << "# Note: " << note << "\n";
   f << "\nunits        si\ndimension    " << D << "\natom_style   sphere\nboundary     "
     << bnd[0] << " " << bnd[1] << " " << bnd[2] << "\nnewton       off\n"
