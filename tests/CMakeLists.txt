@@ -63,3 +63,15 @@ if(GRAINLINE_LMP_EXECUTABLE AND TARGET io_test_lammps_deck)
       GRAINLINE_MPIRUN="${GRAINLINE_MPIRUN_EXECUTABLE}")
   endif()
 endif()
+
+# contact_lines on a plain LAMMPS dump (default %g, `compute pair/local dist fx fy fz`
+# under other compute ids), in one command: the columns are recognised, F_n is the
+# projected force vector, and the 78 contacts of tests/io/test_lammps_dump.cpp are found.
+if(GRAINLINE_BUILD_EXAMPLES)
+  add_test(NAME examples/contact_lines_on_a_plain_lammps_dump
+           COMMAND contact_lines ${CMAKE_CURRENT_SOURCE_DIR}/data/lammps/plain_atoms.dump
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data/lammps/plain_pairs.dump
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/tmp/contact_lines_plain)
+  set_tests_properties(examples/contact_lines_on_a_plain_lammps_dump PROPERTIES
+    PASS_REGULAR_EXPRESSION "dist fx fy fz \\(recognised from 4 columns c_1\\).*timestep 160000: 66 particles \\(45 bulk\\), 78 contacts")
+endif()
