@@ -48,3 +48,30 @@ add_test(NAME consumer/find_package_against_install
            -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
            -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(consumer/find_package_against_install PROPERTIES TIMEOUT 600)
+
+# The LAMMPS round trip (tests/io/test_lammps_deck.cpp) runs a deck with lmp where it is
+# installed (Debian package lammps); without it only the deck's text is tested.
+find_program(GRAINLINE_LMP_EXECUTABLE lmp)
+if(GRAINLINE_LMP_EXECUTABLE AND TARGET io_test_lammps_deck)
+  target_compile_definitions(io_test_lammps_deck PRIVATE
+    GRAINLINE_LMP="${GRAINLINE_LMP_EXECUTABLE}")
+  message(STATUS "grainline: LAMMPS round-trip test with ${GRAINLINE_LMP_EXECUTABLE}")
+  # ... and the same deck on 2 ranks, as on a cluster (OpenMPI's mpirun).
+  find_program(GRAINLINE_MPIRUN_EXECUTABLE mpirun)
+  if(GRAINLINE_MPIRUN_EXECUTABLE)
+    target_compile_definitions(io_test_lammps_deck PRIVATE
+      GRAINLINE_MPIRUN="${GRAINLINE_MPIRUN_EXECUTABLE}")
+  endif()
+endif()
+
+# contact_lines on a plain LAMMPS dump (default %g, `compute pair/local dist fx fy fz`
+# under other compute ids), in one command: the columns are recognised, F_n is the
+# projected force vector, and the 78 contacts of tests/io/test_lammps_dump.cpp are found.
+if(GRAINLINE_BUILD_EXAMPLES)
+  add_test(NAME examples/contact_lines_on_a_plain_lammps_dump
+           COMMAND contact_lines ${CMAKE_CURRENT_SOURCE_DIR}/data/lammps/plain_atoms.dump
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data/lammps/plain_pairs.dump
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/tmp/contact_lines_plain)
+  set_tests_properties(examples/contact_lines_on_a_plain_lammps_dump PROPERTIES
+    PASS_REGULAR_EXPRESSION "dist fx fy fz \\(recognised from 4 columns c_1\\).*timestep 160000: 66 particles \\(45 bulk\\), 78 contacts")
+endif()
