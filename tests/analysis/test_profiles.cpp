@@ -328,3 +328,19 @@ TEST_CASE("Profiles: the Janssen fit reports data that do not saturate") {
   CHECK(g.lambda == doctest::Approx(150).epsilon(1e-6));
   CHECK_THROWS_AS(fit_janssen(std::vector<double>{1, 2}, std::vector<double>{1, 2}), Error);
 }
+
+TEST_CASE("base stress: the profile reports the lateral origin its coordinates are measured from") {
+  // A dump's x is not the profile's coordinate: by default the profile is centred on the
+  // bulk's centre of weight, and says where that is (exactly: one particle's position).
+  ContactNetwork<2> net;
+  for (int k = -5; k <= 5; ++k) test::add_particle<2>(net, test::at<2>(k * 1.0, 0), 0, Role::base);
+  test::add_particle<2>(net, test::at<2>(1.25, 1.0), 2.0);
+  const std::vector<double> load(net.size(), 1.0);
+  BaseStressOptions<2> o;
+  o.d_p = 1.0;
+  const auto p = base_stress_profile(net, load, o);
+  REQUIRE(p.origin.size() == 1);
+  CHECK(p.origin[0] == 1.25);
+  o.axis = Lateral<2>::Zero();  // LAMMPS x as it is
+  CHECK(base_stress_profile(net, load, o).origin[0] == 0.0);
+}

@@ -60,6 +60,10 @@ struct Profile {
   std::vector<double> coord;
   std::vector<double> value;
   std::vector<std::size_t> samples;
+  /// Lateral position the coordinates are measured from, m (base-stress profiles: the pile
+  /// axis, one component in 2D, two in 3D; empty where coordinates are absolute). Reported
+  /// because its default, the bulk's centre of weight, is not the x of a LAMMPS dump.
+  std::vector<double> origin;
 };
 
 template <int D>
@@ -157,6 +161,7 @@ Profile base_stress_profile(const ContactNetwork<D>& net, std::span<const double
   p.coord = std::move(coords);
   p.value.assign(p.coord.size(), k_no_sample);
   p.samples.assign(p.coord.size(), 0);
+  p.origin.assign(axis.data(), axis.data() + axis.size());
   const double eps = o.edge_tolerance * o.d_p;
   for (std::size_t k = 0; k < p.coord.size(); ++k) {
     // 2D: closed window [x - h - eps, x + h + eps], so a neighbour whose centre is exactly
