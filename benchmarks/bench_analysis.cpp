@@ -13,6 +13,8 @@
 //
 // Prints tables; writes OUTDIR/bench_streamline.csv and OUTDIR/bench_binning.csv
 // (default OUTDIR "."); scripts/plot_bench_analysis.py charts the first.
+#include "program_args.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -53,20 +55,27 @@ struct TraceRow {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int main_body(int argc, char** argv) {
   int n_lines = 1000, repeat = 3;
   long n_particles = 1000000;
   std::string outdir = ".";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--lines" && i + 1 < argc) n_lines = std::atoi(argv[++i]);
-    else if (a == "--particles" && i + 1 < argc) n_particles = std::atol(argv[++i]);
-    else if (a == "--repeat" && i + 1 < argc) repeat = std::atoi(argv[++i]);
-    else if (!a.empty() && a[0] == '-') {
-      std::fprintf(stderr, "usage: bench_analysis [--lines N] [--particles M] [--repeat K] [OUTDIR]\n");
-      return 2;
+    auto val = [&]() -> std::string {
+      if (i + 1 >= argc) program::usage_fail(a, " needs a value (see --help)");
+      return argv[++i];
+    };
+    if (a == "--lines") n_lines = static_cast<int>(program::parse_integer(a, val(), 1, 100000000));
+    else if (a == "--particles") n_particles = static_cast<long>(program::parse_integer(a, val(), 1, 1000000000));
+    else if (a == "--repeat") repeat = static_cast<int>(program::parse_integer(a, val(), 1, 1000));
+    else if (a == "--help" || a == "-h") {
+      std::printf("usage: bench_analysis [--lines N] [--particles M] [--repeat K] [OUTDIR]\n");
+      return 0;
+    } else if (!a.empty() && a[0] == '-') {
+      program::usage_fail("unknown option ", a, " (usage: bench_analysis [--lines N] [--particles M] [--repeat K] [OUTDIR])");
     } else outdir = a;
   }
+  program::prepare_output_dir("OUTDIR", outdir);
 
   // ---- tracer ------------------------------------------------------------------------
   const double cell = 0.1;
@@ -233,4 +242,9 @@ int main(int argc, char** argv) {
   std::printf("\nwrote %s/bench_streamline.csv and %s/bench_binning.csv\n", outdir.c_str(),
               outdir.c_str());
   return 0;
+}
+
+// Every exception (bad arguments included) as one line on stderr and exit status 1.
+int main(int argc, char** argv) {
+  return program::guard("bench_analysis", [&] { return main_body(argc, argv); });
 }

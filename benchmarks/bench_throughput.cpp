@@ -5,6 +5,8 @@
 //   box3d:  10 368 spheres dropped onto a frictional floor, periodic in x and y, from the
 //           `read_data` file of ../shared/lammps/make_box3d.py
 // Prints one CSV row (header with --header). Run by benchmarks/run_lammps_side_by_side.sh.
+#include "program_args.hpp"
+
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -81,42 +83,46 @@ int run(const Args& a) {
 }
 }  // namespace
 
-int main(int argc, char** argv) {
+static int main_body(int argc, char** argv) {
   Args a;
   for (int i = 1; i < argc; ++i) {
     const std::string k = argv[i];
     auto val = [&] {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "option %s needs a value\n", k.c_str());
-        std::exit(2);
-      }
+      if (i + 1 >= argc) program::usage_fail(k, " needs a value (see --help)");
       return std::string(argv[++i]);
     };
-    if (k == "--scene") a.scene = val();
+    auto one_of = [&](const std::string& v, std::initializer_list<const char*> names) {
+      for (const char* n : names)
+        if (v == n) return v;
+      program::usage_fail(k, ": '", v, "' is not one of the choices (see --help)");
+    };
+    if (k == "--scene") a.scene = one_of(val(), {"pile2d", "box3d"});
     else if (k == "--input") a.input = val();
-    else if (k == "--steps") a.steps = std::stol(val());
-    else if (k == "--neighbor") a.neighbor = val();
-    else if (k == "--skin-dp") a.skin_dp = std::stod(val());
-    else if (k == "--sort-every") a.sort_every = std::stoi(val());
-    else if (k == "--threads") a.threads = std::stoi(val());
+    else if (k == "--steps") a.steps = static_cast<long>(program::parse_integer(k, val(), 0, 1000000000000));
+    else if (k == "--neighbor") a.neighbor = one_of(val(), {"cell", "kdtree"});
+    else if (k == "--skin-dp") a.skin_dp = program::parse_positive(k, val());
+    else if (k == "--sort-every") a.sort_every = static_cast<int>(program::parse_integer(k, val(), 0, 1000000000));
+    else if (k == "--threads") a.threads = static_cast<int>(program::parse_integer(k, val(), 1, 4096));
     else if (k == "--header") a.header = true;
     else if (k == "--help" || k == "-h") {
       std::printf("usage: bench_throughput --scene pile2d|box3d --input FILE [--steps N] [--neighbor cell|kdtree]\n"
                   "                        [--skin-dp 0.1] [--sort-every 50] [--threads 1] [--header]\n");
       return 0;
     } else {
-      std::fprintf(stderr, "unknown option %s (see --help)\n", k.c_str());
-      return 2;
+      program::usage_fail("unknown option ", k, " (see --help)");
     }
   }
-  if (a.input.empty()) {
-    std::fprintf(stderr, "--input FILE is required (see --help)\n");
-    return 2;
-  }
+  if (a.input.empty()) program::usage_fail("--input FILE is required (see --help)");
+  program::check_input_file("--input", a.input);
   try {
     return a.scene == "box3d" ? run<3>(a) : run<2>(a);
   } catch (const grainline::Error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;
   }
+}
+
+// Every exception (bad arguments included) as one line on stderr and exit status 1.
+int main(int argc, char** argv) {
+  return program::guard("bench_throughput", [&] { return main_body(argc, argv); });
 }

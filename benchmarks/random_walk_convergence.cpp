@@ -9,6 +9,8 @@
 // instead of ballistic (Visscher-Bolsterli) piles; slower to make, the real thing.
 // Writes DIR/random_walk_convergence.csv and DIR/random_walk_profiles.csv;
 // scripts/plot_random_walk_convergence.py draws them.
+#include "program_args.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -76,28 +78,28 @@ analysis::ContactNetwork<2> make_pile(int particles, std::uint64_t seed) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int main_body(int argc, char** argv) {
   int particles = 3000, seeds = 5, ensemble = 20;
   std::string out = ".";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "%s needs a value\n", a.c_str());
-        std::exit(2);
-      }
+      if (i + 1 >= argc) program::usage_fail(a, " needs a value (see --help)");
       return argv[++i];
     };
-    if (a == "--particles") particles = std::stoi(next());
-    else if (a == "--seeds") seeds = std::stoi(next());
-    else if (a == "--ensemble") ensemble = std::stoi(next());
+    if (a == "--particles") particles = static_cast<int>(program::parse_integer(a, next(), 1, 100000000));
+    else if (a == "--seeds") seeds = static_cast<int>(program::parse_integer(a, next(), 1, 1000000));
+    else if (a == "--ensemble") ensemble = static_cast<int>(program::parse_integer(a, next(), 2, 1000000));
     else if (a == "--out") out = next();
     else if (a == "--dem") g_dem = true;
-    else {
-      std::fprintf(stderr, "usage: %s [--particles N] [--seeds S] [--ensemble E] [--out DIR] [--dem]\n", argv[0]);
-      return 2;
+    else if (a == "--help" || a == "-h") {
+      std::printf("usage: %s [--particles N] [--seeds S] [--ensemble E] [--out DIR] [--dem]\n", argv[0]);
+      return 0;
+    } else {
+      program::usage_fail("unknown option ", a, " (usage: [--particles N] [--seeds S] [--ensemble E] [--out DIR] [--dem])");
     }
   }
+  program::prepare_output_dir("--out", out);
 
   // The network: one function, so a DEM pile can replace it.
   ContactNetwork<2> net;
@@ -225,4 +227,9 @@ int main(int argc, char** argv) {
   std::printf("\nwrote %s/random_walk_convergence.csv, random_walk_profiles.csv, random_walk_continuum.csv\n",
               out.c_str());
   return 0;
+}
+
+// Every exception (bad arguments included) as one line on stderr and exit status 1.
+int main(int argc, char** argv) {
+  return program::guard("random_walk_convergence", [&] { return main_body(argc, argv); });
 }

@@ -100,7 +100,7 @@ Timing time_config(const Config& c, int warmup, int steps) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int main_body(int argc, char** argv) {
   const auto a = bench::parse_study_args(argc, argv);
   const int warmup = a.full ? 1000 : 300, steps = a.full ? 3000 : 1000, repeats = 3;
   const std::vector<int> sizes = a.full ? std::vector<int>{1000, 3000, 10000, 30000, 50000}
@@ -179,4 +179,9 @@ int main(int argc, char** argv) {
   }
   std::printf("\nwrote %s/neighbor.csv\n", a.out.c_str());
   return 0;
+}
+
+// Every exception (bad arguments included) as one line on stderr and exit status 1.
+int main(int argc, char** argv) {
+  return program::guard("study_neighbor", [&] { return main_body(argc, argv); });
 }

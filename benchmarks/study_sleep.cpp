@@ -49,7 +49,7 @@ double jaccard(const analysis::ContactNetwork<2>& x, const analysis::ContactNetw
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int main_body(int argc, char** argv) {
   const auto a = bench::parse_study_args(argc, argv);
   const int particles = a.particles ? a.particles : (a.full ? 1500 : 400);
   const int seeds = a.seeds ? a.seeds : (a.full ? 4 : 2);
@@ -122,4 +122,9 @@ int main(int argc, char** argv) {
   }
   std::printf("\nwrote %s/sleep.csv\n", a.out.c_str());
   return 0;
+}
+
+// Every exception (bad arguments included) as one line on stderr and exit status 1.
+int main(int argc, char** argv) {
+  return program::guard("study_sleep", [&] { return main_body(argc, argv); });
 }

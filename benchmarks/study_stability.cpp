@@ -169,7 +169,7 @@ std::string quoted(std::string s) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int main_body(int argc, char** argv) {
   const auto a = bench::parse_study_args(argc, argv);
   const int iterations = a.full ? 14 : 9;  // log-bisection over [0.01, 4] t_c: 0.6 % / 0.04 % resolution
   std::vector<MapRow> rows;
@@ -204,4 +204,9 @@ int main(int argc, char** argv) {
   }
   std::printf("\nwrote %s/stability.csv\n", a.out.c_str());
   return 0;
+}
+
+// Every exception (bad arguments included) as one line on stderr and exit status 1.
+int main(int argc, char** argv) {
+  return program::guard("study_stability", [&] { return main_body(argc, argv); });
 }

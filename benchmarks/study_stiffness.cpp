@@ -57,7 +57,7 @@ SetResult run_set(const std::string& name, const contact::ContactParams& p, int 
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int main_body(int argc, char** argv) {
   const auto a = bench::parse_study_args(argc, argv);
   const int particles = a.particles ? a.particles : (a.full ? 1500 : 300);
   const int seeds = a.seeds ? a.seeds : (a.full ? 8 : 3);
@@ -142,4 +142,9 @@ int main(int argc, char** argv) {
   }
   std::printf("\nwrote %s/stiffness.csv, stiffness_choice.csv\n", a.out.c_str());
   return 0;
+}
+
+// Every exception (bad arguments included) as one line on stderr and exit status 1.
+int main(int argc, char** argv) {
+  return program::guard("study_stiffness", [&] { return main_body(argc, argv); });
 }

@@ -103,7 +103,7 @@ Row run_row(int n, int particles, int seeds, double drop_time, double pile_time_
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int main_body(int argc, char** argv) {
   auto a = bench::parse_study_args(argc, argv);
   const int particles = a.particles ? a.particles : (a.full ? 1000 : 300);
   const int seeds = a.seeds ? a.seeds : (a.full ? 8 : 3);
@@ -162,4 +162,9 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+}
+
+// Every exception (bad arguments included) as one line on stderr and exit status 1.
+int main(int argc, char** argv) {
+  return program::guard("study_timestep", [&] { return main_body(argc, argv); });
 }

@@ -8,6 +8,8 @@ endif()
 function(grainline_example name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE grainline::grainline grainline_warnings CLI11::CLI11)
+  # The argument checks and main wrapper every program shares (program_args.hpp, cli_args.hpp).
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/examples/support)
 endfunction()
 file(GLOB example_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 foreach(src IN LISTS example_sources)

@@ -10,24 +10,26 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include <grainline/grainline.hpp>
 
+#include "program_args.hpp"
+
 using namespace grainline;
 using namespace grainline::analysis;
 
 namespace {
-int usage() {
-  std::fprintf(stderr,
+void usage(std::FILE* to) {
+  std::fprintf(to,
                "usage: contact_lines ATOMS.dump [PAIRS.dump] [--out DIR] [--base-type T]\n"
                "                     [--kn K] [--cell H]\n"
                "  --out DIR       output directory (default: contact_lines_out)\n"
                "  --base-type T   LAMMPS atom type of the fixed base particles (default 2)\n"
                "  --kn K          F_n = K overlap when there is no pair dump (default 1e5)\n"
                "  --cell H        cell size of the fields, m (default d_p = 0.01)\n");
-  return 2;
 }
 
 template <class FieldT>
@@ -46,9 +48,15 @@ void report(const char* what, const StreamlineSet<2>& s) {
                   s.stopped[r]);
   std::printf("\n");
 }
+int run(int argc, char** argv);
 }  // namespace
 
-int main(int argc, char** argv) try {
+int main(int argc, char** argv) {
+  return program::guard("contact_lines", [&] { return run(argc, argv); });
+}
+
+namespace {
+int run(int argc, char** argv) {
   std::vector<std::string> files;
   std::string out = "contact_lines_out";
   int base_type = 2;
@@ -56,19 +64,24 @@ int main(int argc, char** argv) try {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
-      if (i + 1 >= argc) fail("option ", a, " needs a value");
+      if (i + 1 >= argc) program::usage_fail(a, " needs a value (see --help)");
       return argv[++i];
     };
     if (a == "--out") out = value();
-    else if (a == "--base-type") base_type = std::stoi(value());
-    else if (a == "--kn") kn = std::stod(value());
-    else if (a == "--cell") cell = std::stod(value());
-    else if (a == "-h" || a == "--help") return usage();
-    else if (!a.empty() && a[0] == '-') return usage();
+    else if (a == "--base-type")
+      base_type = static_cast<int>(program::parse_integer(a, value(), 1, std::numeric_limits<int>::max()));
+    else if (a == "--kn") kn = program::parse_positive(a, value());
+    else if (a == "--cell") cell = program::parse_positive(a, value());
+    else if (a == "-h" || a == "--help") {
+      usage(stdout);
+      return 0;
+    } else if (!a.empty() && a[0] == '-') program::usage_fail("unknown option ", a, " (see --help)");
     else files.push_back(a);
   }
-  if (files.empty() || files.size() > 2) return usage();
-  std::filesystem::create_directories(out);
+  if (files.empty() || files.size() > 2)
+    program::usage_fail("needs one or two dump files (ATOMS.dump [PAIRS.dump]), got ", files.size(), " (see --help)");
+  for (const auto& f : files) program::check_input_file("dump", f);
+  program::check_output_dir("--out", out);
 
   io::LammpsReadOptions opt;
   opt.type_roles = {{base_type, Role::base}};
@@ -90,7 +103,8 @@ int main(int argc, char** argv) try {
               static_cast<long long>(frame.timestep), net.size(), R.bulk, net.contacts.size(),
               R.bulk_unsupported);
 
-  const auto grid = grid_covering(Cartesian<2>{}, net, cell);
+  const auto grid = grid_covering(Cartesian<2>{}, net, cell);  // bounded: refuses a stray far grain
+  program::prepare_output_dir("--out", out);  // the inputs are sound: now the folder
   VectorField<Cartesian<2>> contact_field(grid), force_field(grid);
   ScalarField<Cartesian<2>> layering_field(grid);
   bin_vectors(contact_field, net, std::span<const Vec2>(R.r));
@@ -113,7 +127,5 @@ int main(int argc, char** argv) try {
   std::printf("wrote %s/{particles,contact_field,force_field,layering_field,contact_lines,"
               "force_lines}.csv and {particles,contacts}.vtk\n", out.c_str());
   return 0;
-} catch (const std::exception& e) {
-  std::fprintf(stderr, "contact_lines: %s\n", e.what());
-  return 1;
 }
+}  // namespace

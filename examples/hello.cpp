@@ -3,9 +3,18 @@
 
 #include <cstdio>
 
+#include "cli_args.hpp"  // --help, and every error as one line with exit status 1
+
 using namespace grainline;
 
-int main() {
+int pile();
+
+int main(int argc, char** argv) {
+  CLI::App app{"Pour one 2D pile of 1500 grains, analyse it, print what the paper tabulates (no options)"};
+  return program::run(app, argc, argv, [] { return pile(); });
+}
+
+int pile() {
   // Scene (Supp. Note 2): 1500 grains, diameters uniform in [0.8, 1.2] d_p, poured from a
   // 10 x 50 d_p region 60 d_p above a rough base; LAMMPS gran/hooke/history, dt = t_c/50.
   deposition::PileConfig scene;
@@ -27,4 +36,5 @@ int main() {
   std::printf("base stress sampled at %zu base particles (DEM and RW); RW weight stranded: %.2f %%\n",
               sigma_dem.coord.size(), 100 * rw.stranded_weight() / rw.source_weight);
   (void)sigma_rw;
+  return 0;
 }

@@ -17,30 +17,32 @@ int main(int argc, char** argv) {
   bool hopper = false;
   double base = 0;
   scene_run::CommonFlags flags;
-  app.add_option("--particles", particles, "grains poured (the paper's 2D piles: ~6000)")->capture_default_str();
+  app.add_option("--particles", particles, "grains poured (the paper's 2D piles: ~6000)")
+      ->check(program::integer(1))
+      ->capture_default_str();
   app.add_option("--source", source, "a: 10 x 50 d_p at 60 d_p; b: 10 x 10 at 45; rained: as wide as the heap")
       ->check(CLI::IsMember({"a", "b", "rained"}))
       ->capture_default_str();
   app.add_flag("--hopper", hopper, "hopper discharge instead (Supp. Note 2 c: fill, drain, open the gate); ignores --source");
-  app.add_option("--base", base, "half width (radius in 3D) of the rough base, d_p; grains that bounce off it leave and are counted (0 = 1.25 x the expected heap radius + 10)");
+  app.add_option("--base", base, "half width (radius in 3D) of the rough base, d_p; grains that bounce off it leave and are counted (0 = 1.25 x the expected heap radius + 10)")
+      ->check(program::non_negative());
   flags.add_to(app, "out/pile_2d");
-  CLI11_PARSE(app, argc, argv);
 
-  return scene_run::guarded([&] {
+  return program::run(app, argc, argv, [&] {
     if (!hopper) {
       deposition::PileConfig c;
       c.particles = particles;
       c.source = scene_run::parse_source(source);
-    c.base_half_width = base;
+      c.base_half_width = base;
       scene_run::run_pile<2>(c, flags);
-      return;
+      return 0;
     }
-    std::filesystem::create_directories(flags.out);
     deposition::HopperConfig c;
     c.particles = particles;
     c.base_half_width = base;
     flags.apply(c);
     auto h = deposition::make_hopper_2d(c);
+    program::prepare_output_dir("--out", flags.out);
     scene_run::header(h.dep.description, particles, flags);
     scene_run::Throughput tp;
     scene_run::prepare(h.dep.sim, flags, tp);
@@ -57,6 +59,8 @@ int main(int argc, char** argv) {
                        r.fill.steps + r.discharge.steps);
     if (flags.sleep) m.add("asleep_at_end", static_cast<double>(h.dep.sim.asleep_count()));
     scene_run::add_pile_shape(m, net, h.dep.base_top, h.dep.d);
-    scene_run::finish(flags.out, net, m, last);
+    scene_run::finish(flags.out, net, m, last, scene_run::Holds::pile, r.fill.poured,
+                      r.fill.removed + r.discharge.removed);
+    return 0;
   });
 }

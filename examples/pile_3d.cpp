@@ -19,19 +19,22 @@ int main(int argc, char** argv) {
   std::string source = "a";
   double base = 0;
   scene_run::CommonFlags flags;
-  app.add_option("--particles", particles, "spheres poured (the paper's 3D pile: ~350 000)")->capture_default_str();
+  app.add_option("--particles", particles, "spheres poured (the paper's 3D pile: ~350 000)")
+      ->check(program::integer(1))
+      ->capture_default_str();
   app.add_option("--source", source, "a: cylinder R 7 d_p, 60 long, at 50 d_p; rained: as wide as the heap")
       ->check(CLI::IsMember({"a", "rained"}))
       ->capture_default_str();
-  app.add_option("--base", base, "half width (radius in 3D) of the rough base, d_p; grains that bounce off it leave and are counted (0 = 1.25 x the expected heap radius + 10)");
+  app.add_option("--base", base, "half width (radius in 3D) of the rough base, d_p; grains that bounce off it leave and are counted (0 = 1.25 x the expected heap radius + 10)")
+      ->check(program::non_negative());
   flags.add_to(app, "out/pile_3d");
-  CLI11_PARSE(app, argc, argv);
 
-  return scene_run::guarded([&] {
+  return program::run(app, argc, argv, [&] {
     deposition::PileConfig c;
     c.particles = particles;
     c.source = scene_run::parse_source(source);
     c.base_half_width = base;
     scene_run::run_pile<3>(c, flags);
+    return 0;
   });
 }

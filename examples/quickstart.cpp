@@ -6,14 +6,13 @@
 //
 // It reads like the paper's methods: scene (Supp. Note 2), run until at rest, analyse
 // (contact vectors R, ensemble fields, streamlines, random walk, base stress).
-#include <CLI/CLI.hpp>
-
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
 
 #include "grainline/grainline.hpp"
+#include "scene_run.hpp"  // the shared argument checks, main wrapper and lost-grain rule
 
 using namespace grainline;
 
@@ -23,22 +22,27 @@ int main(int argc, char** argv) {
   std::size_t realizations = 4;
   unsigned threads = 0;
   std::string out = "out/quickstart", source = "a";
-  app.add_option("--particles", particles, "grains poured per pile (the paper's piles: ~6000)");
-  app.add_option("--realizations", realizations, "independent piles (the paper: 1000)");
-  app.add_option("--threads", threads, "piles poured at once (0 = all cores)");
-  app.add_option("--seed", seed, "ensemble seed (realization k gets its own seed from it)");
+  app.add_option("--particles", particles, "grains poured per pile (the paper's piles: ~6000)")
+      ->check(program::integer(1));
+  // The dips and error bars are over realizations: one is refused before pouring, not
+  // after it (and zero used to dereference an empty profile).
+  app.add_option("--realizations", realizations, "independent piles, at least 2 (the paper: 1000)")
+      ->check(program::integer(2, 1000000000));
+  app.add_option("--threads", threads, "piles poured at once (0 = all cores)")->check(program::integer(0, 4096));
+  app.add_option("--seed", seed, "ensemble seed (realization k gets its own seed from it)")
+      ->check(program::count());
   app.add_option("--source", source, "narrow source a (10 x 50 d_p at 60 d_p) or b (10 x 10 at 45)")
       ->check(CLI::IsMember({"a", "b"}));
-  app.add_option("--out", out, "output directory");
-  CLI11_PARSE(app, argc, argv);
+  app.add_option("--out", out, "output directory (created; checked before any work)")->check(program::output_dir());
 
-  try {
-    std::filesystem::create_directories(out);
+  return program::run(app, argc, argv, [&] {
     deposition::PileConfig scene;
     scene.particles = particles;
     scene.source = source == "a" ? deposition::PileSource::narrow_a : deposition::PileSource::narrow_b;
     const double d = scene.d;
     const double R = deposition::expected_heap_radius(2, scene.source, particles);
+    (void)deposition::make_pile_2d(scene);  // the scene's sizes are checked before any pouring
+    program::prepare_output_dir("--out", out);
 
     analysis::PileEnsembleConfig<2> ec;
     ec.half_width = (1.25 * R + 10) * d;
@@ -76,6 +80,7 @@ int main(int argc, char** argv) {
       wall += r.wall_seconds;
       simt += r.sim_time;
       removed += r.removed;
+      scene_run::check_kept(scene_run::Holds::pile, r.poured, r.removed, r.resting);
       if (r.reason != deposition::StopReason::settled)
         std::fprintf(stderr, "warning: a pile stopped on the time limit, not at rest (KE/particle %.2g J)\n",
                      r.ke_per_particle);
@@ -129,8 +134,5 @@ int main(int argc, char** argv) {
                 wall / realizations);
     std::printf("CSV written to %s/\n", out.c_str());
     return 0;
-  } catch (const grainline::Error& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 1;
-  }
+  });
 }

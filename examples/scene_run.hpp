@@ -2,12 +2,13 @@
 // What the scene examples (pile_2d, silo_2d, pile_3d, silo_3d) share: the flags common to
 // every scene (size, seed, output directory, stiffness set, sleeping, stop criteria), a
 // throughput counter, and the outputs: particles CSV, contacts CSV, VTK, metrics.
-#include <CLI/CLI.hpp>
+#include "cli_args.hpp"
 
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <string>
 #include <utility>
@@ -35,23 +36,33 @@ struct CommonFlags {
 
   void add_to(CLI::App& app, const std::string& default_out) {
     out = default_out;
-    app.add_option("--seed", seed, "random seed (insertion positions and sizes)");
-    app.add_option("--out", out, "output directory (created)")->capture_default_str();
+    app.add_option("--seed", seed, "random seed (insertion positions and sizes)")->check(program::count());
+    app.add_option("--out", out, "output directory (created; checked before any work)")
+        ->check(program::output_dir())
+        ->capture_default_str();
     app.add_option("--stiffness", stiffness,
                    "contact set of SPEC 3: paper (k_n 1e5), soft (1e4: dt 3.2x longer, fewer steps) or stiff (1e6)")
         ->check(CLI::IsMember({"paper", "soft", "stiff"}))
         ->capture_default_str();
-    app.add_option("--kn", kn, "k_n in N/m instead of the set's (gamma_n scaled so that the restitution stays 0.70)");
+    app.add_option("--kn", kn, "k_n in N/m instead of the set's (gamma_n scaled so that the restitution stays 0.70)")
+        ->check(program::positive());
     app.add_flag("--monodisperse", monodisperse, "all grains d_p (default: uniform in [0.8, 1.2] d_p)");
     app.add_flag("--sleep", sleep, "let quiet, balanced grains sleep (skips settled work; moves the result a little)");
     app.add_option("--sleep-speed", sleep_speed, "with --sleep: speed below which a grain is quiet, m/s")
+        ->check(program::positive())
         ->capture_default_str();
     app.add_option("--sleep-force", sleep_force,
                    "with --sleep: net force below which a quiet grain may sleep, fraction of its weight")
+        ->check(program::positive())
         ->capture_default_str();
-    app.add_option("--ke", ke, "rest criterion: kinetic energy per grain, J")->capture_default_str();
-    app.add_option("--time-limit", time_limit, "stop after this much simulated time, s")->capture_default_str();
+    app.add_option("--ke", ke, "rest criterion: kinetic energy per grain, J")
+        ->check(program::positive())
+        ->capture_default_str();
+    app.add_option("--time-limit", time_limit, "stop after this much simulated time, s")
+        ->check(program::positive())
+        ->capture_default_str();
     app.add_option("--progress", progress_every, "wall seconds between progress lines on stderr (0 = none)")
+        ->check(program::non_negative())
         ->capture_default_str();
   }
 
@@ -211,27 +222,41 @@ inline void add_settings(Metrics& m, const std::string& description, const Commo
   m.add("seed", static_cast<double>(f.seed));
 }
 
-/// Writes every output, prints the metrics, warns if the run did not come to rest.
+/// What a scene's domain is built to hold. A pile's base is finite: grains that bounce
+/// off it leave and are counted (the default 3D pile of 3000 loses ~18 %, docs/deposition.md).
+/// A silo's walls and base hold every grain: none leaves a sound silo run.
+enum class Holds { pile, silo };
+
+/// The rule for grains lost from the domain (LAMMPS stops on lost atoms by default; a pour
+/// that lost its grains is not a settled packing, whatever its kinetic energy says): a
+/// pile fails when more than half of the poured grains left the domain, or none rests; a
+/// silo fails when any grain left. Throws grainline::Error naming the counts.
+inline void check_kept(Holds holds, std::uint64_t poured, std::uint64_t lost, std::uint64_t resting) {
+  const bool failed = holds == Holds::silo ? lost > 0 || resting == 0 : 2 * lost > poured || resting == 0;
+  if (!failed) return;
+  fail(lost, " of ", poured, " poured grains left the domain and ", resting, " rest: ",
+       holds == Holds::silo ? "a silo's walls and base must hold every grain (grains fell through the base or "
+                              "over the walls: contact stiffness too low, or the scene is broken)"
+                            : "a pile that lost more than half of its grains is not a pile (base too small or too "
+                              "large to build, or contact stiffness so low that grains fall through the base)");
+}
+
+/// Writes every output, prints the metrics, warns if the run did not come to rest; then
+/// fails (after the outputs, which show what happened) if the domain lost its grains.
 template <int D>
 void finish(const std::string& out, const analysis::ContactNetwork<D>& net, const Metrics& m,
-            const deposition::PourResult& r) {
+            const deposition::PourResult& r, Holds holds, std::uint64_t poured, std::uint64_t lost) {
   write_outputs(out, net, m);
   m.print();
   if (r.reason != deposition::StopReason::settled)
     std::fprintf(stderr, "warning: stopped on the time limit, not at rest (KE/grain %.2g J)\n", r.ke_per_particle);
   std::printf("written to %s/ (particles.csv, contacts.csv, particles.vtk, contacts.vtk, metrics.csv)\n", out.c_str());
+  check_kept(holds, poured, lost, r.resting);
 }
-
-/// Runs a program body, turning a grainline::Error into a message and exit status 1.
-template <class F>
-int guarded(F&& body) {
-  try {
-    body();
-    return 0;
-  } catch (const grainline::Error& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 1;
-  }
+template <int D>
+void finish(const std::string& out, const analysis::ContactNetwork<D>& net, const Metrics& m,
+            const deposition::PourResult& r, Holds holds) {
+  finish(out, net, m, r, holds, r.poured, r.removed);
 }
 
 inline const std::vector<std::string>& wall_names() {
@@ -276,16 +301,16 @@ inline deposition::PileSource parse_source(const std::string& s) {
 /// A pile, 2D or 3D: build, pour and settle, write the packing and its metrics.
 template <int D>
 void run_pile(deposition::PileConfig c, const CommonFlags& flags) {
-  std::filesystem::create_directories(flags.out);
   flags.apply(c);
   auto dep = [&] {
     if constexpr (D == 2) return deposition::make_pile_2d(c);
     else return deposition::make_pile_3d(c);
   }();
+  program::prepare_output_dir("--out", flags.out);  // the scene is sound: now the folder
   Metrics m;
   const auto [r, net] = pour_scene(dep, flags, m);
   add_pile_shape(m, net, dep.base_top, dep.d);
-  finish(flags.out, net, m, r);
+  finish(flags.out, net, m, r, Holds::pile);
 }
 
 /// The whole silo program, 2D or 3D: flags, scene, pour, outputs. Defaults differ (the 3D
@@ -306,16 +331,21 @@ int silo_program(int argc, char** argv, const SiloDefaults& def) {
   app.add_option("--walls", walls, "rough (fixed d_p grains), smooth_frictional or smooth_frictionless planes")
       ->check(CLI::IsMember(wall_names()))
       ->capture_default_str();
-  app.add_option("--width", width, "inner width W_s along x, d_p (the paper: 20, and 40 in 2D)")->capture_default_str();
+  app.add_option("--width", width, "inner width W_s along x, d_p (the paper: 20, and 40 in 2D)")
+      ->check(program::real(2, std::numeric_limits<double>::max(), true))
+      ->capture_default_str();
   if constexpr (D == 3)
-    app.add_option("--depth", depth, "inner size along y, d_p (the paper, as read in SPEC 5: 25)")->capture_default_str();
-  app.add_option("--fill", fill, "fill height in widths (the paper: ~12); sets the grain count")->capture_default_str();
-  app.add_option("--particles", particles, "grains poured instead of --fill (0 = from --fill)");
+    app.add_option("--depth", depth, "inner size along y, d_p (the paper, as read in SPEC 5: 25)")
+        ->check(program::positive())
+        ->capture_default_str();
+  app.add_option("--fill", fill, "fill height in widths (the paper: ~12); sets the grain count")
+      ->check(program::positive())
+      ->capture_default_str();
+  app.add_option("--particles", particles, "grains poured instead of --fill (0 = from --fill)")
+      ->check(program::count());
   flags.add_to(app, def.out);
-  CLI11_PARSE(app, argc, argv);
 
-  return guarded([&] {
-    std::filesystem::create_directories(flags.out);
+  return program::run(app, argc, argv, [&] {
     deposition::SiloConfig c;
     c.walls = parse_walls(walls);
     c.width = width;
@@ -327,12 +357,14 @@ int silo_program(int argc, char** argv, const SiloDefaults& def) {
       if constexpr (D == 2) return deposition::make_silo_2d(c);
       else return deposition::make_silo_3d(c);
     }();
+    program::prepare_output_dir("--out", flags.out);
     Metrics m;
     const auto [r, net] = pour_scene(dep, flags, m);
     m.add("width_over_dp", width);
     if constexpr (D == 3) m.add("depth_over_dp", depth);
     add_silo(m, net, dep.base_top, dep.d, width * dep.d, D == 3 ? depth * dep.d : 0.0, c.sizes);
-    finish(flags.out, net, m, r);
+    finish(flags.out, net, m, r, Holds::silo);
+    return 0;
   });
 }
 

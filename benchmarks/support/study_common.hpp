@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "grainline/core/error.hpp"
+#include "program_args.hpp"  // examples/support: strict numbers, output folder, main wrapper
 
 namespace grainline::bench {
 
@@ -26,22 +27,22 @@ inline StudyArgs parse_study_args(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string k = argv[i];
     auto val = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "%s needs a value\n", k.c_str());
-        std::exit(2);
-      }
+      if (i + 1 >= argc) program::usage_fail(k, " needs a value (see --help)");
       return argv[++i];
     };
     if (k == "--full") a.full = true;
     else if (k == "--quick") a.full = false;
     else if (k == "--out") a.out = val();
-    else if (k == "--seeds") a.seeds = std::stoi(val());
-    else if (k == "--particles") a.particles = std::stoi(val());
-    else {
-      std::fprintf(stderr, "usage: %s [--quick|--full] [--out DIR] [--seeds S] [--particles N]\n", argv[0]);
-      std::exit(2);
+    else if (k == "--seeds") a.seeds = static_cast<int>(program::parse_integer(k, val(), 0, 1000000));
+    else if (k == "--particles") a.particles = static_cast<int>(program::parse_integer(k, val(), 0, 100000000));
+    else if (k == "--help" || k == "-h") {
+      std::printf("usage: %s [--quick|--full] [--out DIR] [--seeds S] [--particles N]\n", argv[0]);
+      std::exit(0);
+    } else {
+      program::usage_fail("unknown option ", k, " (usage: [--quick|--full] [--out DIR] [--seeds S] [--particles N])");
     }
   }
+  program::prepare_output_dir("--out", a.out);
   return a;
 }
 

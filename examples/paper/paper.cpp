@@ -18,11 +18,13 @@
 // an hour together. The paper's sizes: --particles 6000 --realizations 1000, and
 // --silo-width 20 --silo-realizations 600.
 #include <algorithm>
-#include <CLI/CLI.hpp>
+
+#include "cli_args.hpp"
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include "paper_common.hpp"
 
@@ -49,9 +51,14 @@ struct SiloKnobs {
 };
 
 void add_common(CLI::App* c, Knobs& k) {
-  c->add_option("--out", k.out, "output folder (one subfolder per case)")->capture_default_str();
-  c->add_option("--threads", k.threads, "realizations poured at once (0 = all cores)");
-  c->add_option("--seed", k.seed, "ensemble seed (realization k gets its own seed from it)")->capture_default_str();
+  c->add_option("--out", k.out, "output folder (one subfolder per case)")
+      ->check(program::output_dir())
+      ->capture_default_str();
+  c->add_option("--threads", k.threads, "realizations poured at once (0 = all cores)")
+      ->check(program::integer(0, 4096));
+  c->add_option("--seed", k.seed, "ensemble seed (realization k gets its own seed from it)")
+      ->check(program::count())
+      ->capture_default_str();
   c->add_flag("--force", k.force, "pour again even if the case's folder holds an ensemble of the same size");
   c->add_option("--case", k.only,
                 "run only this case (repeatable): pile2d_narrow, pile2d_rained, pile2d_mono, pile3d_narrow, "
@@ -61,31 +68,44 @@ void add_common(CLI::App* c, Knobs& k) {
 // The dips, fits and error bars are over realizations: one is refused before pouring,
 // not after (a 6000-grain 3D pile of one realization used to fail only at the analysis).
 const CLI::Validator k_ensemble =
-    CLI::Range(std::size_t{2}, std::size_t{1000000000})
-        .description("at least 2 (standard errors are over realizations)");
+    program::integer(2, 1000000000).description("at least 2 (standard errors are over realizations)");
 
 void add_pile(CLI::App* c, PileKnobs& p, bool with_3d) {
-  c->add_option("--particles", p.particles, "grains per 2D pile (paper: ~6000)")->capture_default_str();
+  c->add_option("--particles", p.particles, "grains per 2D pile (paper: ~6000)")
+      ->check(program::integer(1))
+      ->capture_default_str();
   c->add_option("--realizations", p.realizations, "2D piles per case (paper: 1000)")->check(k_ensemble)->capture_default_str();
   c->add_option("--source-bottom", p.source_bottom,
                 "2D piles: lower edge of the pouring region, d_p above the base (0: the protocol's, 60 for "
                 "narrow source (a) and rained, 45 for (b)); the case's folder gets _bottom<H>")
-      ->check(CLI::NonNegativeNumber)
+      ->check(program::non_negative())
       ->capture_default_str();
   if (!with_3d) return;
   c->add_flag("--3d", p.three_d, "also pour small 3D piles (narrow source, rained)");
-  c->add_option("--particles-3d", p.particles_3d, "grains per 3D pile (paper: ~350 000)")->capture_default_str();
+  c->add_option("--particles-3d", p.particles_3d, "grains per 3D pile (paper: ~350 000)")
+      ->check(program::integer(1))
+      ->capture_default_str();
   c->add_option("--realizations-3d", p.realizations_3d, "3D piles per case (paper: 30)")->check(k_ensemble)->capture_default_str();
 }
 void add_silo(CLI::App* c, SiloKnobs& s, bool with_3d) {
-  c->add_option("--silo-width", s.width, "2D silo width W_s, d_p (paper: 20)")->capture_default_str();
-  c->add_option("--silo-particles", s.particles, "grains per 2D silo (0 = fill to 12 W_s)")->capture_default_str();
+  c->add_option("--silo-width", s.width, "2D silo width W_s, d_p (paper: 20)")
+      ->check(program::real(2, std::numeric_limits<double>::max(), true))
+      ->capture_default_str();
+  c->add_option("--silo-particles", s.particles, "grains per 2D silo (0 = fill to 12 W_s)")
+      ->check(program::count())
+      ->capture_default_str();
   c->add_option("--silo-realizations", s.realizations, "2D silos per case (paper: 600)")->check(k_ensemble)->capture_default_str();
   if (!with_3d) return;
   c->add_flag("--3d", s.three_d, "also fill a small 3D rough silo");
-  c->add_option("--silo-width-3d", s.width_3d, "3D silo width, d_p (paper: 20)")->capture_default_str();
-  c->add_option("--silo-depth-3d", s.depth_3d, "3D silo depth (y), d_p (paper: 25)")->capture_default_str();
-  c->add_option("--silo-fill-3d", s.fill_3d, "3D silo fill height, d_p (paper: ~266)")->capture_default_str();
+  c->add_option("--silo-width-3d", s.width_3d, "3D silo width, d_p (paper: 20)")
+      ->check(program::real(2, std::numeric_limits<double>::max(), true))
+      ->capture_default_str();
+  c->add_option("--silo-depth-3d", s.depth_3d, "3D silo depth (y), d_p (paper: 25)")
+      ->check(program::positive())
+      ->capture_default_str();
+  c->add_option("--silo-fill-3d", s.fill_3d, "3D silo fill height, d_p (paper: ~266)")
+      ->check(program::positive())
+      ->capture_default_str();
   c->add_option("--silo-realizations-3d", s.realizations_3d, "3D silos (paper: 300)")->check(k_ensemble)->capture_default_str();
 }
 
@@ -272,13 +292,18 @@ int main(int argc, char** argv) {
   add_silo(supp11, sk, false);
   auto* evo = app.add_subcommand("evolution", "Supp. Note 4: frames of contact lines and displacement fields");
   add_common(evo, k);
-  evo->add_option("--particles", evo_particles, "grains per pile")->capture_default_str();
-  evo->add_option("--realizations", evo_realizations, "piles averaged per frame")->capture_default_str();
-  evo->add_option("--interval", interval, "seconds between frames (paper: 0.25)")->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  evo->add_option("--particles", evo_particles, "grains per pile")
+      ->check(program::integer(1))
+      ->capture_default_str();
+  evo->add_option("--realizations", evo_realizations, "piles averaged per frame")
+      ->check(program::integer(1, 1000000000))
+      ->capture_default_str();
+  evo->add_option("--interval", interval, "seconds between frames (paper: 0.25)")
+      ->check(program::positive())
+      ->capture_default_str();
 
-  try {
-    std::filesystem::create_directories(k.out);
+  return program::run(app, argc, argv, [&] {
+    program::prepare_output_dir("--out", k.out);
     if (*fig2) run_piles(k, pk);
     if (*fig3) run_silos(k, sk);
     if (*fig4) {
@@ -292,8 +317,5 @@ int main(int argc, char** argv) {
     if (*evo) run_evolution(with(k, evo_realizations), evo_particles, interval);
     std::printf("CSV written under %s/\n", k.out.c_str());
     return 0;
-  } catch (const grainline::Error& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 1;
-  }
+  });
 }

@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <limits>
 #include <optional>
+#include <sstream>
 #include <span>
 #include <vector>
 
@@ -41,6 +42,12 @@ struct Grid {
   Vec<G> cell = Vec<G>::Constant(k_paper_diameter);  // cell edge lengths (default d_p)
   std::array<int, G> cells{};                        // cells along each axis
 
+  /// The most cells a grid may have: 2^22 = 4 194 304 (2048 x 2048; a 2D vector field
+  /// then takes ~0.5 GB). A paper-size pile on d_p cells has ~50 000; a grid over a
+  /// packing with one stray grain 1 km away would have ~10^9 and is refused, naming the
+  /// extent and the cell size, instead of allocating without bound.
+  static constexpr double k_max_cells = 4194304.0;
+
   /// The smallest grid of cells of size `cell` whose edges sit at anchor + k cell and
   /// which contains every point of the box [lo, hi] (hi included). Anchoring the edges
   /// (e.g. at the pile axis, x = 0) keeps the cells of different realizations aligned.
@@ -48,6 +55,7 @@ struct Grid {
                        const Vec<G>& anchor = Vec<G>::Zero()) {
     Grid g;
     g.cell = cell;
+    double total = 1;
     for (int k = 0; k < G; ++k) {
       require(std::isfinite(lo[k]) && std::isfinite(hi[k]) && lo[k] <= hi[k],
               "Grid::covering: box axis ", k, " is [", lo[k], ", ", hi[k],
@@ -58,6 +66,17 @@ struct Grid {
       const double n = std::floor((hi[k] - g.origin[k]) / cell[k]) + 1;  // hi inside
       require(n < 1e8, "Grid::covering: ", n, " cells along axis ", k,
               " (box ", lo[k], " .. ", hi[k], ", cell ", cell[k], "): cell size too small?");
+      total *= n;
+      if (total > k_max_cells) {
+        std::ostringstream box;
+        box.precision(6);
+        for (int a = 0; a < G; ++a)
+          box << (a ? " x " : "") << "[" << lo[a] << ", " << hi[a] << "]";
+        box << " m in cells of";
+        for (int a = 0; a < G; ++a) box << (a ? " x " : " ") << cell[a];
+        fail("Grid::covering: the extent ", box.str(), " m needs more than ", k_max_cells,
+             " cells (Grid::k_max_cells): larger cells, or a packing without stray particles");
+      }
       g.cells[k] = static_cast<int>(n);
     }
     g.validate();
@@ -73,7 +92,8 @@ struct Grid {
       require(cells[k] > 0, "Grid: ", cells[k], " cells along axis ", k, " (must be > 0)");
       total *= cells[k];
     }
-    require(total <= 1e9, "Grid: ", total, " cells: too many for memory; use larger cells");
+    require(total <= k_max_cells, "Grid: ", total, " cells: more than ", k_max_cells,
+            " (Grid::k_max_cells); use larger cells");
   }
 
   std::size_t size() const {

@@ -129,8 +129,15 @@ class PileEnsemble {
   const VField& force_field() const { return fields_.force; }
   const VField& rw_field() const { return fields_.rw; }
   const SField& layering_field() const { return fields_.layering; }
-  const EnsembleProfile& base_stress_dem() const { return *dem_; }
-  const EnsembleProfile& base_stress_rw() const { return *rwp_; }
+  /// The base stress profiles: there are none before the first realization is added.
+  const EnsembleProfile& base_stress_dem() const {
+    require(dem_.has_value(), "PileEnsemble: no realization added yet, so no base stress (DEM) profile");
+    return *dem_;
+  }
+  const EnsembleProfile& base_stress_rw() const {
+    require(rwp_.has_value(), "PileEnsemble: no realization added yet, so no base stress (RW) profile");
+    return *rwp_;
+  }
   const std::vector<PileShape>& shapes() const { return shapes_; }
   /// Mean fraction of the weight stranded on rattlers and dead ends (RW).
   double stranded_fraction() const { return realizations_ ? stranded_ / realizations_ : 0; }

@@ -63,8 +63,30 @@ Simulation<D, Law, Stepper> make_sim(const SceneCommon& c, const Domain<D>& dom)
   sim.rng().reseed(c.seed);
   return sim;
 }
+/// Sizes a scene builder accepts, checked before any cast or allocation (a base of
+/// 1e10 d_p used to be an out-of-range double-to-int cast and a base of one particle; a
+/// silo 1e9 d_p wide a std::bad_alloc): at most k_max_poured grains poured and at most
+/// k_max_fixed fixed grains (base and rough walls). The paper's largest scene (the 3D
+/// pile: ~350 000 grains on a base of ~60 000) is far inside both; 2e7 fixed grains take a
+/// few GB before a single grain is poured.
+inline constexpr double k_max_poured = 1e8;
+inline constexpr double k_max_fixed = 2e7;
+
+/// A length of the geometry, d_p: finite and > 0 (or >= 0 where 0 means "the default").
+inline void check_length(const char* scene, const char* what, double v, bool zero_ok = false) {
+  require(std::isfinite(v) && (v > 0 || (zero_ok && v == 0)), scene, ": ", what, " must be a finite number ",
+          zero_ok ? ">= 0" : "> 0", " (d_p), got ", v);
+}
+/// The fixed grains a geometry needs (a double, computed before any cast), within k_max_fixed.
+inline void check_fixed(const char* scene, const char* what, double extent, double count) {
+  require(std::isfinite(count) && count <= k_max_fixed, scene, ": ", what, " of ", extent,
+          " d_p needs ~", count, " fixed grains of d_p; at most ", k_max_fixed,
+          " are built (deposition::detail::k_max_fixed)");
+}
 inline void check_common(const SceneCommon& c) {
   require(c.particles > 0, "scene: number of particles must be > 0");
+  require(static_cast<double>(c.particles) <= k_max_poured, "scene: ", c.particles,
+          " grains to pour; at most ", k_max_poured, " (deposition::detail::k_max_poured)");
   require(c.d > 0 && std::isfinite(c.d), "scene: d_p must be > 0");
   require(c.steps_per_collision >= 1, "scene: steps_per_collision must be >= 1 (the paper uses 50)");
 }
@@ -115,7 +137,9 @@ Deposit<2, BoxRegion<2>, Law, Stepper> make_pile_2d(const PileConfig& c) {
   detail::check_common(c);
   const double d = c.d;
   const double R = expected_heap_radius(2, c.source, c.particles);
+  detail::check_length("2D pile", "base half width", c.base_half_width, true);
   const double hw = c.base_half_width > 0 ? c.base_half_width : 1.25 * R + 10;
+  detail::check_fixed("2D pile", "a base half width", hw, 2 * std::ceil(hw) + 1);
   BoxRegion<2> region{Vec2::Zero(), Vec2::Zero()};
   double fraction = 0.2;
   switch (c.source) {
@@ -165,7 +189,10 @@ Deposit<3, CylinderRegion, Law> make_pile_3d(const PileConfig& c) {
   require(c.source_bottom == 0, "3D pile: source_bottom is a 2D knob (the 3D regions keep the protocol's heights)");
   const double d = c.d;
   const double R = expected_heap_radius(3, c.source, c.particles);
+  detail::check_length("3D pile", "base radius", c.base_half_width, true);
   const double hw = c.base_half_width > 0 ? c.base_half_width : 1.25 * R + 10;
+  // A disc of radius hw on a triangular lattice of spacing 1: pi hw^2 / (sqrt(3) / 2) sites.
+  detail::check_fixed("3D pile", "a base radius", hw, k_pi * (hw + 1) * (hw + 1) / (std::sqrt(3.0) / 2));
   CylinderRegion region;
   if (c.source == PileSource::narrow_a) {
     region = {0, 0, 7 * d, 50 * d, 110 * d};
@@ -228,10 +255,30 @@ inline double silo_height_for_particles(int dim, double width, double depth, std
 
 namespace detail {
 inline SiloConfig resolve_silo(SiloConfig c, int dim) {
+  const char* scene = dim == 2 ? "2D silo" : "3D silo";
+  check_length(scene, "width", c.width);
+  if (dim == 3) check_length(scene, "depth", c.depth);
+  check_length(scene, "fill height", c.fill_height, true);
   if (c.fill_height <= 0) c.fill_height = 12 * c.width;
+  if (c.particles == 0) {
+    // The count, in double before the cast to an integer.
+    const double d2 = c.sizes.mean_power(2) / (c.d * c.d), d3 = c.sizes.mean_power(3) / (c.d * c.d * c.d);
+    const double n = dim == 2 ? 0.82 * c.width * c.fill_height / (k_pi / 4 * d2)
+                              : 0.60 * c.width * c.depth * c.fill_height / (k_pi / 6 * d3);
+    require(std::isfinite(n) && n <= k_max_poured, scene, ": width ", c.width, dim == 3 ? " x depth " : "",
+            dim == 3 ? grainline::detail::concat(c.depth) : "", " d_p filled to ", c.fill_height, " d_p takes ~", n,
+            " grains; at most ", k_max_poured, " are poured (deposition::detail::k_max_poured)");
+  }
   if (c.particles == 0) c.particles = silo_particles_for_height(dim, c.width, c.depth, c.fill_height, c.sizes, c.d);
   else c.fill_height = silo_height_for_particles(dim, c.width, c.depth, c.particles, c.sizes, c.d);
   require(c.width > 2, "silo width must be more than 2 d_p");
+  // Fixed grains: the base (a line of W, or a lattice of ~1.15 W L) and, for rough walls,
+  // columns (2D) or faces (3D) as high as the region's top (fill height + 110 d_p).
+  const double top = c.fill_height + 111;
+  const double fixed = dim == 2 ? c.width + 1 + (c.walls == SiloWalls::rough ? 2 * (top + 1) : 0)
+                                : 1.16 * (c.width + 1) * (c.depth + 1) +
+                                      (c.walls == SiloWalls::rough ? 2.32 * (c.width + c.depth + 4) * top : 0);
+  check_fixed(scene, "a width", c.width, fixed);
   return c;
 }
 }  // namespace detail
@@ -342,8 +389,15 @@ HopperDeposit<Law> make_hopper_2d(const HopperConfig& c) {
   const double d = c.d;
   const double half = 0.5 * c.outlet + c.l2;  // W/2
   const double y_o = c.outlet_height, y_f = y_o + c.l1, y_top = y_f + c.l3;
+  for (const auto& [what, v] : {std::pair{"outlet", c.outlet}, std::pair{"outlet height", c.outlet_height},
+                                std::pair{"l1", c.l1}, std::pair{"l2", c.l2}, std::pair{"l3", c.l3}})
+    detail::check_length("2D hopper", what, v);
+  detail::check_length("2D hopper", "base half width", c.base_half_width, true);
   const double R = 148.0 * std::sqrt(c.particles / 6000.0);
   const double hw = c.base_half_width > 0 ? c.base_half_width : std::max(1.25 * R + 10, half + 5);
+  // Base line, two funnel walls and two vertical walls, and the gate.
+  detail::check_fixed("2D hopper", "a base half width", hw,
+                      2 * std::ceil(hw) + 1 + 2 * (c.l1 + c.l2 + c.l3 + 2) + c.outlet + 2);
   const BoxRegion<2> region{Vec2(-(half - 2) * d, (y_top + 2) * d), Vec2((half - 2) * d, (y_top + 12) * d)};
   const Domain<2> dom = Domain<2>::box(Vec2(-(hw + 5) * d, -5 * d), Vec2((hw + 5) * d, (y_top + 17) * d));
   typename BatchInserter<2, BoxRegion<2>>::Config ic;

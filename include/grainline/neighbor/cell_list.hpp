@@ -114,6 +114,9 @@ class CellList {
       for (int k = 0; k < D; ++k) {
         if (dom.periodic(k)) {
           const double L = dom.length(k);
+          // Bounded before the cast: a periodic axis cannot grow its cells.
+          require(L / reach <= limit, "cell list: periodic axis ", k, " is ", L, " m long: with cells of ",
+                  reach, " m that is more than ", limit, " cells (16 per particle + 65536)");
           const int nc = static_cast<int>(std::floor(L / reach));
           require(nc >= 3, "periodic axis ", k, " is ", L, " m long: it must be at least 3 "
                   "interaction ranges (3 x (2 r_max + skin) = ", 3 * reach, " m) for the cell list");
@@ -134,14 +137,16 @@ class CellList {
       }
       size *= 2;
     }
-    fail("cell list: could not fit a grid over the particles (positions span too far?)");
+    fail("cell list: particles spanning ", (hi - lo).transpose(), " m do not fit ", limit,
+         " cells (16 per particle + 65536) even with cells of ", size, " m (positions not finite?)");
   }
 
   std::uint32_t cell_index(const Vec<D>& p) const {
     std::size_t cell = 0, stride = 1;
     for (int k = 0; k < D; ++k) {
-      int c = static_cast<int>((p[k] - lo_[k]) * inv_size_[k]);
-      c = std::clamp(c, 0, ncell_[k] - 1);
+      // Clamped as a double, then cast: a far or non-finite position is no out-of-range cast.
+      const double u = (p[k] - lo_[k]) * inv_size_[k];
+      const int c = u >= 0 ? static_cast<int>(std::min(u, static_cast<double>(ncell_[k] - 1))) : 0;
       cell += stride * static_cast<std::size_t>(c);
       stride *= static_cast<std::size_t>(ncell_[k]);
     }
