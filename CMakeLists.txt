@@ -8,6 +8,8 @@ project(grainline VERSION 0.1.0
 option(GRAINLINE_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
 option(GRAINLINE_BUILD_EXAMPLES "Build the examples" ${PROJECT_IS_TOP_LEVEL})
 option(GRAINLINE_BUILD_BENCHMARKS "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
+# libFuzzer targets for the dump reader and the checkpoint loader (clang only; scripts/fuzz.sh).
+option(GRAINLINE_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 # Instruction set for our own tests, examples and benchmarks (consumers choose their own
 # flags): auto (the default) = x86-64-v3 when the machine that builds runs it, else the
 # compiler's default; empty = the compiler's default (x86-64: SSE2, 2 doubles per SIMD
@@ -103,4 +105,11 @@ if(GRAINLINE_BUILD_EXAMPLES)
 endif()
 if(GRAINLINE_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+if(GRAINLINE_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
+if(GRAINLINE_BUILD_TESTS)
+  # Bad command lines of the examples and benchmarks: refused with a message (issue 21).
+  include(tests/programs/refusals.cmake)
 endif()

@@ -241,17 +241,18 @@ inline void check_kept(Holds holds, std::uint64_t poured, std::uint64_t lost, st
                               "large to build, or contact stiffness so low that grains fall through the base)");
 }
 
-/// Writes every output, prints the metrics, warns if the run did not come to rest; then
-/// fails (after the outputs, which show what happened) if the domain lost its grains.
+/// Fails (nothing written: a packing that lost its grains must not pass for a result) if
+/// the domain lost its grains; else writes every output, prints the metrics, warns if the
+/// run did not come to rest.
 template <int D>
 void finish(const std::string& out, const analysis::ContactNetwork<D>& net, const Metrics& m,
             const deposition::PourResult& r, Holds holds, std::uint64_t poured, std::uint64_t lost) {
+  check_kept(holds, poured, lost, r.resting);
   write_outputs(out, net, m);
   m.print();
   if (r.reason != deposition::StopReason::settled)
     std::fprintf(stderr, "warning: stopped on the time limit, not at rest (KE/grain %.2g J)\n", r.ke_per_particle);
   std::printf("written to %s/ (particles.csv, contacts.csv, particles.vtk, contacts.vtk, metrics.csv)\n", out.c_str());
-  check_kept(holds, poured, lost, r.resting);
 }
 template <int D>
 void finish(const std::string& out, const analysis::ContactNetwork<D>& net, const Metrics& m,

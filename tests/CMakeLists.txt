@@ -16,6 +16,8 @@ foreach(src IN LISTS grainline_test_sources)
   set(target ${dir}_${stem})
   add_executable(${target} ${src} $<TARGET_OBJECTS:grainline_test_main>)
   target_link_libraries(${target} PRIVATE grainline::grainline grainline_warnings doctest::doctest)
+  # tests/programs: the argument checks the examples and benchmarks share.
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/examples/support)
   target_compile_definitions(${target} PRIVATE
     GRAINLINE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     GRAINLINE_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")

@@ -220,3 +220,17 @@ TEST_CASE("Scalar fields and binning a network's bulk particles") {
   CHECK_THROWS_WITH_AS(bin_vectors(v, net, std::span<const Vec2>(too_few)),
                        doctest::Contains("3 vectors for 4 particles"), Error);
 }
+
+TEST_CASE("grid: more than Grid::k_max_cells cells is refused, naming the extent and the cell size") {
+  // One grain 1e5 m away in a 2D packing of 1 cm cells: 1e7 x 20 cells (~20 GB of fields).
+  CHECK_THROWS_WITH_AS(Grid<2>::covering({0, 0}, {1e5, 0.2}, Vec2::Constant(0.01)),
+                       doctest::Contains("the extent [0, 100000] x [0, 0.2] m in cells of 0.01 x 0.01 m"),
+                       grainline::Error);
+  // 3e3 m: 6e6 cells used to be accepted and took gigabytes.
+  CHECK_THROWS_WITH_AS(Grid<2>::covering({0, 0}, {3e3, 0.2}, Vec2::Constant(0.01)),
+                       doctest::Contains("Grid::k_max_cells"), grainline::Error);
+  // A paper-size pile on d_p cells, and the bound itself, are fine.
+  CHECK(Grid<2>::covering({-1.5, 0}, {1.5, 0.8}, Vec2::Constant(0.01)).size() < 302 * 82);
+  CHECK(Grid<2>::covering({0, 0}, {2047, 2047}, Vec2::Constant(1.0)).size() == 2048 * 2048);
+  CHECK_THROWS_AS(Grid<2>::covering({0, 0}, {2048, 2047}, Vec2::Constant(1.0)), grainline::Error);
+}

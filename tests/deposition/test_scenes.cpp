@@ -156,3 +156,61 @@ TEST_CASE("2D silo walls: frictionless planes carry no tangential force, rough w
   const auto [ft2, fn2] = tangential_on_walls(SiloWalls::smooth_frictional);
   CHECK(ft2 > 0.05 * fn2);
 }
+
+TEST_CASE("scene builders check their sizes before any cast or allocation, naming the size and the bound") {
+  // Each of these used to be undefined behaviour (an out-of-range double cast to int: a
+  // base of one particle) or a std::bad_alloc.
+  PileConfig p;
+  p.particles = 10;
+  p.base_half_width = 1e10;
+  CHECK_THROWS_WITH_AS(make_pile_2d(p), doctest::Contains("2D pile: a base half width of 1e+10 d_p needs ~2e+10 fixed grains"),
+                       grainline::Error);
+  CHECK_THROWS_WITH_AS(make_pile_3d(p), doctest::Contains("3D pile: a base radius of 1e+10 d_p"), grainline::Error);
+  p.base_half_width = 1e6;  // 3.6e12 lattice sites
+  CHECK_THROWS_WITH_AS(make_pile_3d(p), doctest::Contains("at most 2e+07"), grainline::Error);
+  p.base_half_width = std::nan("");
+  CHECK_THROWS_WITH_AS(make_pile_2d(p), doctest::Contains("base half width must be a finite number >= 0"),
+                       grainline::Error);
+  p.base_half_width = -1;
+  CHECK_THROWS_WITH_AS(make_pile_3d(p), doctest::Contains("base radius must be a finite number >= 0"), grainline::Error);
+  p.base_half_width = 0;
+  p.particles = 1000000000;  // beyond k_max_poured
+  CHECK_THROWS_WITH_AS(make_pile_2d(p), doctest::Contains("at most 1e+08"), grainline::Error);
+
+  SiloConfig s;
+  s.width = 1e9;  // filled to 12 widths: ~1e19 grains, once cast to uint64 unchecked
+  CHECK_THROWS_WITH_AS(make_silo_2d(s), doctest::Contains("2D silo: width 1e+09 d_p filled to 1.2e+10 d_p takes"),
+                       grainline::Error);
+  s.particles = 10;  // few grains, but a base of 1e9
+  CHECK_THROWS_WITH_AS(make_silo_2d(s), doctest::Contains("2D silo: a width of 1e+09 d_p needs"), grainline::Error);
+  s.width = 1e5;
+  s.depth = 1e5;
+  CHECK_THROWS_WITH_AS(make_silo_3d(s), doctest::Contains("3D silo: a width of 100000 d_p needs"), grainline::Error);
+  s.width = std::nan("");
+  CHECK_THROWS_WITH_AS(make_silo_2d(s), doctest::Contains("2D silo: width must be a finite number > 0"),
+                       grainline::Error);
+  s.width = 20;
+  s.fill_height = -5;
+  CHECK_THROWS_WITH_AS(make_silo_2d(s), doctest::Contains("fill height must be a finite number >= 0"), grainline::Error);
+
+  HopperConfig h;
+  h.particles = 10;
+  h.base_half_width = 1e10;
+  CHECK_THROWS_WITH_AS(make_hopper_2d(h), doctest::Contains("2D hopper: a base half width of 1e+10 d_p"),
+                       grainline::Error);
+  h.base_half_width = 0;
+  h.l1 = std::nan("");
+  CHECK_THROWS_WITH_AS(make_hopper_2d(h), doctest::Contains("2D hopper: l1 must be a finite number > 0"),
+                       grainline::Error);
+}
+
+TEST_CASE("scene builders: the paper's sizes are inside the bounds") {
+  PileConfig p;
+  p.particles = 350000;  // the paper's 3D pile: a base of ~60 000 spheres
+  CHECK_NOTHROW(deposition::detail::check_fixed("3D pile", "a base radius", 1.25 * expected_heap_radius(3, p.source, p.particles) + 10,
+                                                k_pi * 130 * 130 / (std::sqrt(3.0) / 2)));
+  SiloConfig s;
+  s.width = 40;
+  s.particles = 100;
+  CHECK_NOTHROW(make_silo_2d(s));
+}

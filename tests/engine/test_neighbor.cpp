@@ -212,3 +212,25 @@ TEST_CASE("reorder_particles refuses something that is not a permutation") {
   CHECK_THROWS_WITH_AS(sim.reorder_particles({0, 0}), doctest::Contains("not a permutation"), grainline::Error);
   CHECK_THROWS_WITH_AS(sim.reorder_particles({0}), doctest::Contains("entries"), grainline::Error);
 }
+
+TEST_CASE("neighbour search: a periodic axis of more cells than the bound is refused, naming its length and cell") {
+  // 1e12 m in cells of ~2 mm: the cell count was cast to int unchecked (undefined
+  // behaviour) and then allocated; now refused before either.
+  Cloud<2> c = random_cloud<2>(10, 0.02, 1, 0);
+  Domain<2> dom;
+  dom.lo.setZero();
+  dom.hi = Vec2(1e12, 0.02);
+  dom.set(0, Bound::periodic);
+  const SearchInput<2> in{&c.x, &c.r, &c.inv_m, 0.001, &dom};
+  PairRows a;
+  CHECK_THROWS_WITH_AS(CellList<2>().build(in, a), doctest::Contains("periodic axis 0 is 1e+12 m long: with cells of"),
+                       grainline::Error);
+}
+
+TEST_CASE("neighbour search: one grain a kilometre away still gives the brute-force rows (the cells grow)") {
+  Cloud<2> c = random_cloud<2>(50, 0.05, 3, 0.0);
+  c.x.push_back(Vec2(1e3, 0.01));
+  c.r.push_back(c.r.front());
+  c.inv_m.push_back(c.inv_m.front());
+  check_same<2>(c, 0.002, Domain<2>{});
+}

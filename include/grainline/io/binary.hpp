@@ -155,6 +155,7 @@ class BinaryReader {
   void raw(void* p, std::size_t n) {
     require(pos_ + n <= buf_.size(), "checkpoint '", path_, "' ends early (wanted ", n,
             " bytes at offset ", pos_, ")");
+    if (n == 0) return;  // an empty block: memcpy of a null pointer would be UB, even for 0 bytes
     std::memcpy(p, buf_.data() + pos_, n);
     pos_ += n;
   }

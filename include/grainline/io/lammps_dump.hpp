@@ -434,10 +434,16 @@ LammpsFrame<D> read_atoms(LammpsDumpFile& file, std::size_t fi, const LammpsRead
                      "supported: dump x y z instead");
     }
   }
-  const auto [c_radius, radius_name] = find_any({"radius", "diameter"});
+  // Plain variables, not structured bindings: the lambdas below capture them, which
+  // C++20 allows but clang before 16 refuses.
+  const auto radius_column = find_any({"radius", "diameter"});
+  const int c_radius = radius_column.first;
+  const std::string radius_name = radius_column.second;
   if (c_radius < 0) file.required_column(fi, "radius", "dump 'radius' or 'diameter'");
   const bool is_diameter = radius_name == "diameter";
-  const auto [c_mass, mass_name] = find_any({"mass", "density"});
+  const auto mass_column = find_any({"mass", "density"});
+  const int c_mass = mass_column.first;
+  const std::string mass_name = mass_column.second;
   const bool is_density = mass_name == "density";
 
   LammpsFrame<D> out;

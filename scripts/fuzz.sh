@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets with clang (-fsanitize=fuzzer,address,undefined) and runs
+# each for a bounded time on a copy of its seed corpus (tests/fuzz/corpus/).
+#
+#   scripts/fuzz.sh [SECONDS] [TARGET...]     # default 60 s each; targets:
+#                                             # fuzz_lammps_dump fuzz_checkpoint
+#
+# Environment: FUZZ_BUILD (build folder, default build-fuzz), FUZZ_WORK (corpora, crash
+# inputs and logs, default /tmp/grainline-fuzz), FUZZ_JOBS (build jobs, default 2).
+# Exit status: 0 when no target found anything, 1 when one did (its crash-*, leak-*,
+# timeout-* or oom-* inputs are in $FUZZ_WORK/<target>/artifacts/, the log next to them).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+secs=${1:-60}
+shift || true
+targets=("$@")
+[ ${#targets[@]} -gt 0 ] || targets=(fuzz_lammps_dump fuzz_checkpoint)
+build=${FUZZ_BUILD:-build-fuzz}
+work=${FUZZ_WORK:-/tmp/grainline-fuzz}
+if [ "$secs" -gt 60 ]; then echo "fuzz.sh: at most 60 s per target (got $secs)" >&2; exit 2; fi
+command -v clang++ >/dev/null || { echo "fuzz.sh: needs clang++ (apt-get install clang)" >&2; exit 2; }
+
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ -DGRAINLINE_FUZZ=ON \
+  -DGRAINLINE_BUILD_TESTS=OFF -DGRAINLINE_BUILD_EXAMPLES=OFF -DGRAINLINE_BUILD_BENCHMARKS=OFF >/dev/null
+cmake --build "$build" -j"${FUZZ_JOBS:-2}" --target "${targets[@]}"
+
+found=0
+for t in "${targets[@]}"; do
+  seeds=tests/fuzz/corpus/${t#fuzz_}
+  dir=$work/$t
+  mkdir -p "$dir/corpus" "$dir/artifacts"
+  cp -n "$seeds"/* "$dir/corpus/" 2>/dev/null || true
+  echo "== $t: ${secs} s, corpus $dir/corpus (seeds $seeds), findings $dir/artifacts/"
+  set +e
+  # -rss_limit_mb: an input that makes the loader allocate without bound is a finding.
+  "$build/tests/fuzz/$t" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+    -artifact_prefix="$dir/artifacts/" "$dir/corpus" >"$dir/log.txt" 2>&1
+  rc=$?
+  set -e
+  grep -E "^stat::number_of_executed_units|^stat::peak_rss_mb|SUMMARY|ERROR: libFuzzer|==ERROR" "$dir/log.txt" || true
+  if [ $rc -ne 0 ]; then
+    found=1
+    echo "$t: FOUND something (rc $rc): $(ls "$dir/artifacts" | tr '\n' ' ')"
+  else
+    echo "$t: nothing found"
+  fi
+done
+exit $found
