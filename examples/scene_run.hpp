@@ -3,6 +3,7 @@
 // every scene (size, seed, output directory, stiffness set, sleeping, stop criteria), a
 // throughput counter, and the outputs: particles CSV, contacts CSV, VTK, metrics.
 #include "cli_args.hpp"
+#include "run_checks.hpp"
 
 #include <cstdio>
 #include <ctime>
@@ -220,25 +221,6 @@ inline void add_settings(Metrics& m, const std::string& description, const Commo
   m.add("stiffness", f.stiffness_name());
   m.add("sleep", f.sleep ? "on" : "off");
   m.add("seed", static_cast<double>(f.seed));
-}
-
-/// What a scene's domain is built to hold. A pile's base is finite: grains that bounce
-/// off it leave and are counted (the default 3D pile of 3000 loses ~18 %, docs/deposition.md).
-/// A silo's walls and base hold every grain: none leaves a sound silo run.
-enum class Holds { pile, silo };
-
-/// The rule for grains lost from the domain (LAMMPS stops on lost atoms by default; a pour
-/// that lost its grains is not a settled packing, whatever its kinetic energy says): a
-/// pile fails when more than half of the poured grains left the domain, or none rests; a
-/// silo fails when any grain left. Throws grainline::Error naming the counts.
-inline void check_kept(Holds holds, std::uint64_t poured, std::uint64_t lost, std::uint64_t resting) {
-  const bool failed = holds == Holds::silo ? lost > 0 || resting == 0 : 2 * lost > poured || resting == 0;
-  if (!failed) return;
-  fail(lost, " of ", poured, " poured grains left the domain and ", resting, " rest: ",
-       holds == Holds::silo ? "a silo's walls and base must hold every grain (grains fell through the base or "
-                              "over the walls: contact stiffness too low, or the scene is broken)"
-                            : "a pile that lost more than half of its grains is not a pile (base too small or too "
-                              "large to build, or contact stiffness so low that grains fall through the base)");
 }
 
 /// Fails (nothing written: a packing that lost its grains must not pass for a result) if

@@ -20,6 +20,7 @@
 
 #include "grainline/analysis/silo_ensemble.hpp"
 #include "grainline/grainline.hpp"
+#include "run_checks.hpp"  // a pour that lost its grains fails the case
 
 namespace paper {
 
@@ -82,6 +83,12 @@ inline bool cached(const std::string& dir, std::uint64_t particles, std::size_t 
   const std::string s = m.count("seed") ? m["seed"] : "1";
   return m["particles_poured"] == std::to_string(particles) && m["realizations"] == std::to_string(realizations) &&
          s == std::to_string(seed);
+}
+
+/// A realization's pour, or the failure of the case if the domain lost its grains.
+inline const deposition::PourResult& held(scene_run::Holds holds, const deposition::PourResult& r) {
+  scene_run::check_kept(holds, r.poured, r.removed, r.resting);
+  return r;
 }
 
 /// Totals of the pours of one ensemble.
@@ -322,7 +329,7 @@ void run_pile_case(const PileCase& pc, const Knobs& k) {
         analysis::PileEnsemble<D> one(ec);
         if constexpr (D == 2) {
           auto dep = deposition::make_pile_2d(c);
-          t.add(deposition::pour_and_settle(dep.sim, dep.inserter));
+          t.add(held(scene_run::Holds::pile, deposition::pour_and_settle(dep.sim, dep.inserter)));
           const auto net = dep.sim.network();
           one.add(net);
           if (r == 0) {
@@ -331,7 +338,7 @@ void run_pile_case(const PileCase& pc, const Knobs& k) {
           }
         } else {
           auto dep = deposition::make_pile_3d(c);
-          t.add(deposition::pour_and_settle(dep.sim, dep.inserter));
+          t.add(held(scene_run::Holds::pile, deposition::pour_and_settle(dep.sim, dep.inserter)));
           const auto net = dep.sim.network();
           one.add(net);
           if (r == 0) {
@@ -475,7 +482,7 @@ void run_silo_case(const SiloCase& sc, const Knobs& k) {
         PourTotals t;
         analysis::SiloEnsemble<D> one(ec);
         auto run = [&](auto dep) {
-          t.add(deposition::pour_and_settle(dep.sim, dep.inserter));
+          t.add(held(scene_run::Holds::silo, deposition::pour_and_settle(dep.sim, dep.inserter)));
           const auto net = dep.sim.network();
           one.add(net);
           if (r == 0) {

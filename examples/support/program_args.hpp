@@ -46,21 +46,20 @@ template <class... Args>
 /// A decimal integer in [lo, hi]: optional sign, digits only (no "0x", no leading zeros,
 /// which CLI11 would read as octal, no trailing text).
 inline std::string integer_problem(std::string_view text, long long lo, long long hi, long long* out = nullptr) {
-  const auto range = [&] {
-    if (hi == std::numeric_limits<long long>::max()) return "must be an integer >= " + std::to_string(lo);
-    return "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
-  };
+  using grainline::detail::concat;
+  const std::string range = hi == std::numeric_limits<long long>::max()
+                                ? concat("must be an integer >= ", lo)
+                                : concat("must be an integer in [", lo, ", ", hi, "]");
   std::string_view digits = text;
   if (!digits.empty() && (digits[0] == '-' || digits[0] == '+')) digits.remove_prefix(1);
   if (digits.empty() || digits.find_first_not_of("0123456789") != std::string_view::npos)
-    return "'" + std::string(text) + "' is not an integer (" + range() + ")";
-  if (digits.size() > 1 && digits[0] == '0')
-    return "'" + std::string(text) + "': write the integer without leading zeros";
+    return concat("'", text, "' is not an integer (", range, ")");
+  if (digits.size() > 1 && digits[0] == '0') return concat("'", text, "': write the integer without leading zeros");
   long long v = 0;
   const char* b = text.data() + (text[0] == '+' ? 1 : 0);
   const auto [p, ec] = std::from_chars(b, text.data() + text.size(), v);
   if (ec != std::errc{} || p != text.data() + text.size() || v < lo || v > hi)
-    return "'" + std::string(text) + "' is out of range (" + range() + ")";
+    return concat("'", text, "' is out of range (", range, ")");
   if (out) *out = v;
   return "";
 }
@@ -69,20 +68,17 @@ inline std::string integer_problem(std::string_view text, long long lo, long lon
 /// open_lo: lo itself excluded (for "> 0").
 inline std::string real_problem(std::string_view text, double lo, double hi, bool open_lo = false,
                                 double* out = nullptr) {
+  using grainline::detail::concat;
   double v = 0;
   const char* b = text.data() + (!text.empty() && text[0] == '+' ? 1 : 0);
   const auto [p, ec] = std::from_chars(b, text.data() + text.size(), v);
   if (text.empty() || ec == std::errc::invalid_argument || p != text.data() + text.size())
-    return "'" + std::string(text) + "' is not a number";
-  if (ec == std::errc::result_out_of_range || !std::isfinite(v))
-    return "'" + std::string(text) + "' is not a finite number";
+    return concat("'", text, "' is not a number");
+  if (ec == std::errc::result_out_of_range || !std::isfinite(v)) return concat("'", text, "' is not a finite number");
   const bool below = open_lo ? !(v > lo) : !(v >= lo);
-  if (below || v > hi) {
-    std::string want = open_lo ? "must be > " + grainline::detail::concat(lo)
-                               : "must be >= " + grainline::detail::concat(lo);
-    if (hi < std::numeric_limits<double>::max()) want += " and <= " + grainline::detail::concat(hi);
-    return "'" + std::string(text) + "' " + want;
-  }
+  if (below || v > hi)
+    return concat("'", text, "' must be ", open_lo ? "> " : ">= ", lo,
+                  hi < std::numeric_limits<double>::max() ? concat(" and <= ", hi) : std::string());
   if (out) *out = v;
   return "";
 }

@@ -17,7 +17,8 @@ TEST_CASE("binary reader: a zero-byte read into a null pointer is a no-op, at th
   std::vector<unsigned char> none;
   r.raw(none.data(), 0);
   CHECK(r.at_end());
-  CHECK_THROWS_WITH_AS(r.raw(nullptr, 1), doctest::Contains("ends early"), grainline::Error);
+  unsigned char one = 0;
+  CHECK_THROWS_WITH_AS(r.raw(&one, 1), doctest::Contains("ends early"), grainline::Error);
 
   io::BinaryWriter w;
   w.put(std::string());

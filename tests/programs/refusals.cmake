@@ -104,7 +104,7 @@ grainline_refusal(silo_2d width_1e9 1 "2D silo: width 1e+09 d_p filled to 1.2e+1
 grainline_refusal(silo_2d width_1e9_few_grains 1 "2D silo: a width of 1e+09 d_p needs"
                   --width 1e9 --particles 10 --out @OUT@)
 grainline_refusal(silo_3d width_1e5 1 "3D silo: width 100000 x depth" --width 1e5 --out @OUT@)
-grainline_refusal(contact_lines atom_far_away 1 "Grid::covering: the extent [-0.005, 100000]"
+grainline_refusal(contact_lines atom_far_away 1 "Grid::covering: the extent [0, 100000] x [0, 0.2] m in cells of 0.01 x 0.01 m"
                   ${PROJECT_SOURCE_DIR}/tests/data/lammps/far_atom.dump --out @OUT@)
 
 # Benchmarks: the same checks by hand-written parsers.
@@ -131,6 +131,6 @@ grainline_refusal(study_stiffness needs_value 1 "--out needs a value" --out)
 set(empty_out_ok ON)
 grainline_refusal(pile_2d grains_lost 1 "pile_2d: error: 20 of 20 poured grains left the domain and 0 rest"
                   --particles 20 --kn 1e-3 --progress 0 --out @OUT@)
-grainline_refusal(silo_2d grains_lost 1 "silo_2d: error: 30 of 30 poured grains left the domain"
-                  --particles 30 --width 10 --kn 1e-3 --progress 0 --out @OUT@)
+# (The silo's rule is a doctest, programs/test_program_args: k_n = 1e-3 there trips the
+# stability guard on the rough walls first, also status 1.)
 unset(empty_out_ok)

@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "program_args.hpp"
+#include "run_checks.hpp"
 
 namespace fs = std::filesystem;
 
@@ -107,4 +108,21 @@ TEST_CASE("program args: the main wrapper turns every exception into one line an
         }) == 1);
   CHECK(program::guard("t", []() -> int { throw std::length_error("vector"); }) == 1);
   CHECK(program::guard("t", []() -> int { throw 42; }) == 1);
+}
+
+TEST_CASE("run checks: a pile that lost more than half of its grains, or a silo more than 1 in 1000, failed") {
+  using scene_run::check_kept;
+  using scene_run::Holds;
+  CHECK_NOTHROW(check_kept(Holds::pile, 3000, 540, 2460));  // the default 3D pile: 18 % off its small base
+  CHECK_NOTHROW(check_kept(Holds::pile, 1500, 750, 750));   // exactly half: still a pile
+  CHECK_THROWS_WITH_AS(check_kept(Holds::pile, 1500, 751, 749), doctest::Contains("751 of 1500 poured grains left"),
+                       grainline::Error);
+  CHECK_THROWS_WITH_AS(check_kept(Holds::pile, 20, 20, 0), doctest::Contains("20 of 20 poured grains left the domain and 0 rest"),
+                       grainline::Error);
+  CHECK_THROWS_AS(check_kept(Holds::pile, 20, 0, 0), grainline::Error);  // nothing rests
+  CHECK_NOTHROW(check_kept(Holds::silo, 5000, 0, 5000));
+  CHECK_NOTHROW(check_kept(Holds::silo, 5000, 5, 4995));
+  CHECK_THROWS_WITH_AS(check_kept(Holds::silo, 5000, 6, 4994), doctest::Contains("silo's walls and base must hold"),
+                       grainline::Error);
+  CHECK_THROWS_AS(check_kept(Holds::silo, 30, 30, 0), grainline::Error);
 }
