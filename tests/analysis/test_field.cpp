@@ -221,7 +221,7 @@ TEST_CASE("Scalar fields and binning a network's bulk particles") {
                        doctest::Contains("3 vectors for 4 particles"), Error);
 }
 
-TEST_CASE("grid: more than Grid::k_max_cells cells is refused, naming the extent and the cell size") {
+TEST_CASE("grid: more than Grid::k_max_cells cells is refused (naming the extent and the cell size)") {
   // One grain 1e5 m away in a 2D packing of 1 cm cells: 1e7 x 20 cells (~20 GB of fields).
   CHECK_THROWS_WITH_AS(Grid<2>::covering({0, 0}, {1e5, 0.2}, Vec2::Constant(0.01)),
                        doctest::Contains("the extent [0, 100000] x [0, 0.2] m in cells of 0.01 x 0.01 m"),

@@ -7,7 +7,7 @@
 
 using namespace grainline;
 
-TEST_CASE("pile ensemble: base stress profiles before the first realization are refused, not dereferenced") {
+TEST_CASE("pile ensemble: base stress profiles before the first realization are refused (not dereferenced)") {
   analysis::PileEnsemble<2> e(analysis::PileEnsembleConfig<2>{});
   CHECK(e.realizations() == 0);
   CHECK_THROWS_WITH_AS(e.base_stress_dem(), doctest::Contains("no realization added yet"), grainline::Error);

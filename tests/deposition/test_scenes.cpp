@@ -157,7 +157,7 @@ TEST_CASE("2D silo walls: frictionless planes carry no tangential force, rough w
   CHECK(ft2 > 0.05 * fn2);
 }
 
-TEST_CASE("scene builders check their sizes before any cast or allocation, naming the size and the bound") {
+TEST_CASE("scene builders check their sizes before any cast or allocation (naming the size and the bound)") {
   // Each of these used to be undefined behaviour (an out-of-range double cast to int: a
   // base of one particle) or a std::bad_alloc.
   PileConfig p;

@@ -213,7 +213,7 @@ TEST_CASE("reorder_particles refuses something that is not a permutation") {
   CHECK_THROWS_WITH_AS(sim.reorder_particles({0}), doctest::Contains("entries"), grainline::Error);
 }
 
-TEST_CASE("neighbour search: a periodic axis of more cells than the bound is refused, naming its length and cell") {
+TEST_CASE("neighbour search: a periodic axis of more cells than the bound is refused (naming its length and cell)") {
   // 1e12 m in cells of ~2 mm: the cell count was cast to int unchecked (undefined
   // behaviour) and then allocated; now refused before either.
   Cloud<2> c = random_cloud<2>(10, 0.02, 1, 0);

@@ -12,7 +12,7 @@
 
 using namespace grainline;
 
-TEST_CASE("binary reader: a zero-byte read into a null pointer is a no-op, at the end of an empty block or not") {
+TEST_CASE("binary reader: a zero-byte read into a null pointer is a no-op (at the end of an empty block or not)") {
   auto r = io::BinaryReader::from_bytes({}, "empty block");
   std::vector<unsigned char> none;
   r.raw(none.data(), 0);
@@ -30,5 +30,19 @@ TEST_CASE("binary reader: a zero-byte read into a null pointer is a no-op, at th
   b.raw(none.data(), 0);
   CHECK(b.get<std::uint64_t>() == 7);
   CHECK(b.at_end());
+  std::filesystem::remove(path);
+}
+
+TEST_CASE("binary reader: a bool byte other than 0 or 1 is refused (loading it as a bool is undefined behaviour)") {
+  io::BinaryWriter w;
+  w.put(true);
+  w.put(false);
+  w.put<unsigned char>(114);  // what the checkpoint fuzzer fed the loader first
+  const auto path = (std::filesystem::temp_directory_path() / "grainline_binary_bool.bin").string();
+  w.save(path, "GRAINLINE-TEST", 1);
+  auto r = io::BinaryReader::load(path, "GRAINLINE-TEST", 1);
+  CHECK(r.get<bool>());
+  CHECK_FALSE(r.get<bool>());
+  CHECK_THROWS_WITH_AS(r.get<bool>(), doctest::Contains("byte 114 at offset 2 is not a bool"), grainline::Error);
   std::filesystem::remove(path);
 }

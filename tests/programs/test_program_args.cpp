@@ -35,7 +35,7 @@ fs::path scratch(const char* name) {
 }
 }  // namespace
 
-TEST_CASE("program args: integers are parsed whole, decimal, in range; negative counts are refused, not wrapped") {
+TEST_CASE("program args: integers are parsed whole and decimal and in range - negative counts refused (not wrapped)") {
   CHECK(program::parse_integer("--n", "42", 0, 100) == 42);
   CHECK(program::parse_integer("--n", "+7", 0, 100) == 7);
   CHECK(program::parse_integer("--n", "-3", -5, 5) == -3);
@@ -52,7 +52,7 @@ TEST_CASE("program args: integers are parsed whole, decimal, in range; negative 
             .find("out of range") != std::string::npos);
 }
 
-TEST_CASE("program args: numbers are parsed whole and finite; ranges open or closed") {
+TEST_CASE("program args: numbers are parsed whole and finite - ranges open or closed") {
   CHECK(program::parse_real("--kn", "1e5", 0, 1e300, true) == 1e5);
   CHECK(program::parse_positive("--cell", "0.01") == 0.01);
   CHECK(usage_error_of([] { program::parse_positive("--kn", "nan"); }) == "--kn: 'nan' is not a finite number");
@@ -67,7 +67,7 @@ TEST_CASE("program args: numbers are parsed whole and finite; ranges open or clo
   CHECK(program::real_problem("0.5", 0, 1).empty());
 }
 
-TEST_CASE("program args: an output folder that is empty, a file or under a file is refused; nothing is created") {
+TEST_CASE("program args: an output folder that is empty or a file or under a file is refused and nothing is created") {
   const auto dir = scratch("out");
   const auto file = dir / "a_file";
   std::ofstream(file) << "x";
@@ -97,7 +97,7 @@ TEST_CASE("program args: an output folder that is empty, a file or under a file 
   fs::remove_all(dir.parent_path());
 }
 
-TEST_CASE("program args: the main wrapper turns every exception into one line and status 1; a body's status passes") {
+TEST_CASE("program args: the main wrapper turns every exception into one line and status 1 - a body's status passes") {
   CHECK(program::guard("t", [] { return 0; }) == 0);
   CHECK(program::guard("t", [] { return 3; }) == 3);
   CHECK(program::guard("t", []() -> int { throw program::UsageError("--x: bad"); }) == 1);
@@ -110,7 +110,7 @@ TEST_CASE("program args: the main wrapper turns every exception into one line an
   CHECK(program::guard("t", []() -> int { throw 42; }) == 1);
 }
 
-TEST_CASE("run checks: a pile that lost more than half of its grains, or a silo more than 1 in 1000, failed") {
+TEST_CASE("run checks: a pile that lost more than half of its grains (a silo more than 1 in 1000) failed") {
   using scene_run::check_kept;
   using scene_run::Holds;
   CHECK_NOTHROW(check_kept(Holds::pile, 3000, 540, 2460));  // the default 3D pile: 18 % off its small base

@@ -122,9 +122,18 @@ class BinaryReader {
   template <class T>
   requires std::is_arithmetic_v<T> || std::is_enum_v<T>
   T get() {
-    T v;
-    raw(&v, sizeof v);
-    return v;
+    if constexpr (std::is_same_v<T, bool>) {
+      // A byte other than 0 or 1 loaded as a bool is undefined behaviour: refuse it.
+      unsigned char b = 0;
+      raw(&b, 1);
+      require(b <= 1, "checkpoint '", path_, "' is corrupt: byte ", static_cast<unsigned>(b), " at offset ",
+              pos_ - 1, " is not a bool (0 or 1)");
+      return b == 1;
+    } else {
+      T v;
+      raw(&v, sizeof v);
+      return v;
+    }
   }
   template <int D>
   Vec<D> get_vec() {
