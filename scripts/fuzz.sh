@@ -6,7 +6,9 @@
 #                                             # fuzz_lammps_dump fuzz_checkpoint
 #
 # Environment: FUZZ_BUILD (build folder, default build-fuzz), FUZZ_WORK (corpora, crash
-# inputs and logs, default /tmp/grainline-fuzz), FUZZ_JOBS (build jobs, default 2).
+# inputs and logs, default /tmp/grainline-fuzz), FUZZ_JOBS (build jobs, default 2),
+# FUZZ_KEEP_GOING=1 (libFuzzer -fork=1 -ignore_crashes=1: collect every crash of the run
+# instead of stopping at the first).
 # Exit status: 0 when no target found anything, 1 when one did (its crash-*, leak-*,
 # timeout-* or oom-* inputs are in $FUZZ_WORK/<target>/artifacts/, the log next to them).
 set -euo pipefail
@@ -28,17 +30,21 @@ found=0
 for t in "${targets[@]}"; do
   seeds=tests/fuzz/corpus/${t#fuzz_}
   dir=$work/$t
+  rm -rf "$dir/artifacts"  # this run's findings only (the corpus grows across runs)
   mkdir -p "$dir/corpus" "$dir/artifacts"
   cp -n "$seeds"/* "$dir/corpus/" 2>/dev/null || true
   echo "== $t: ${secs} s, corpus $dir/corpus (seeds $seeds), findings $dir/artifacts/"
   set +e
   # -rss_limit_mb: an input that makes the loader allocate without bound is a finding.
-  "$build/tests/fuzz/$t" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+  keep=()
+  [ "${FUZZ_KEEP_GOING:-0}" = 1 ] && keep=(-fork=1 -ignore_crashes=1 -ignore_ooms=1 -ignore_timeouts=1)
+  "$build/tests/fuzz/$t" "${keep[@]}" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
     -artifact_prefix="$dir/artifacts/" "$dir/corpus" >"$dir/log.txt" 2>&1
   rc=$?
   set -e
   grep -E "^stat::number_of_executed_units|^stat::peak_rss_mb|SUMMARY|ERROR: libFuzzer|==ERROR" "$dir/log.txt" || true
-  if [ $rc -ne 0 ]; then
+  # With FUZZ_KEEP_GOING libFuzzer exits 0 after crashes: the saved inputs tell.
+  if [ $rc -ne 0 ] || [ -n "$(ls -A "$dir/artifacts")" ]; then
     found=1
     echo "$t: FOUND something (rc $rc): $(ls "$dir/artifacts" | tr '\n' ' ')"
   else
