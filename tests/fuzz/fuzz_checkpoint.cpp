@@ -14,7 +14,9 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
+#include <new>
 #include <fstream>
 #include <iterator>
 #include <optional>
@@ -48,11 +50,18 @@ std::uint32_t format_version() {
   return v;
 }
 
+// GRAINLINE_FUZZ_TOLERATE_BAD_ALLOC=1 (with ASAN_OPTIONS=allocator_may_return_null=1): a
+// std::bad_alloc is not a finding, so that a known unbounded allocation does not hide
+// the loader's other faults. Off by default: an unbounded allocation is a finding.
+const bool g_tolerate_bad_alloc = std::getenv("GRAINLINE_FUZZ_TOLERATE_BAD_ALLOC") != nullptr;
+
 template <class F>
 void refused_ok(F&& f) {
   try {
     f();
   } catch (const grainline::Error&) {
+  } catch (const std::bad_alloc&) {
+    if (!g_tolerate_bad_alloc) throw;
   }
 }
 }  // namespace
