@@ -152,9 +152,18 @@ class BinaryReader {
   template <class T>
   requires std::is_arithmetic_v<T> || std::is_enum_v<T>
   T get() {
-    T v;
-    raw(&v, sizeof v);
-    return v;
+    if constexpr (std::is_same_v<T, bool>) {
+      // A byte other than 0 or 1 loaded as a bool is undefined behaviour: refuse it.
+      unsigned char b = 0;
+      raw(&b, 1);
+      require(b <= 1, "checkpoint '", path_, "' is corrupt: byte ", static_cast<unsigned>(b), " at offset ",
+              pos_ - 1, " is not a bool (0 or 1)");
+      return b == 1;
+    } else {
+      T v;
+      raw(&v, sizeof v);
+      return v;
+    }
   }
   template <int D>
   Vec<D> get_vec() {
@@ -185,6 +194,7 @@ class BinaryReader {
   void raw(void* p, std::size_t n) {
     require(pos_ + n <= buf_.size(), "checkpoint '", path_, "' ends early (wanted ", n,
             " bytes at offset ", pos_, ")");
+    if (n == 0) return;  // an empty block: memcpy of a null pointer would be UB, even for 0 bytes
     std::memcpy(p, buf_.data() + pos_, n);
     pos_ += n;
   }
