@@ -26,6 +26,15 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nanoflann REQUIRED)
 find_package(Threads REQUIRED)
 find_package(OpenMP COMPONENTS CXX)
+# Optional: ensembles over ranks (deposition/mpi_ensemble.hpp, which only programs that
+# link MPI::MPI_CXX include). The library itself never needs MPI.
+find_package(MPI COMPONENTS CXX)
+if(MPI_CXX_FOUND)
+  find_program(GRAINLINE_MPIEXEC NAMES ${MPIEXEC_EXECUTABLE} mpirun mpiexec)
+  message(STATUS "grainline: MPI ${MPI_CXX_VERSION} found; ensembles over ranks are built")
+else()
+  message(STATUS "grainline: MPI not found (apt-get install libopenmpi-dev openmpi-bin): ensembles run on one process")
+endif()
 
 # GNUInstallDirs before the target: its INSTALL_INTERFACE include dir reads
 # CMAKE_INSTALL_INCLUDEDIR, which is empty until this is included.

@@ -3,6 +3,12 @@
 // stress from DEM and from the random walk) as CSV, for scripts/plot_quickstart.py.
 //
 //   quickstart --particles 1500 --realizations 4 --out out/quickstart
+//   mpirun -np 8 quickstart --threads 1 --realizations 64 --store out/realizations
+//
+// Under mpirun the piles are spread over the ranks and merged on rank 0 in realization
+// order (the same bits as one process); with --store each finished pile is written at
+// once, a rerun pours only the missing ones, and a larger --realizations extends the
+// ensemble (docs/ensembles.md).
 //
 // It reads like the paper's methods: scene (Supp. Note 2), run until at rest, analyse
 // (contact vectors R, ensemble fields, streamlines, random walk, base stress).
@@ -13,16 +19,44 @@
 #include <fstream>
 #include <mutex>
 
+#include "grainline/deposition/realization_store.hpp"
 #include "grainline/grainline.hpp"
+#ifdef GRAINLINE_WITH_MPI
+#include "grainline/deposition/mpi_ensemble.hpp"
+#endif
 
 using namespace grainline;
+
+namespace {
+// One realization's result, or the merge of many: the pile's analysis and its pour.
+struct Piles {
+  analysis::PileEnsemble<2> ensemble;
+  double wall = 0, sim = 0;
+  std::uint64_t removed = 0, not_settled = 0;
+  void merge(const Piles& o) {
+    ensemble.merge(o.ensemble);
+    wall += o.wall;
+    sim += o.sim;
+    removed += o.removed;
+    not_settled += o.not_settled;
+  }
+  template <class Ar>
+  void archive(Ar& ar) {
+    ar.nested("pile_ensemble", ensemble);
+    ar("pour.wall_seconds", wall);
+    ar("pour.sim_seconds", sim);
+    ar("pour.removed", removed);
+    ar("pour.not_settled", not_settled);
+  }
+};
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Pour 2D narrow-source piles, analyse their contact networks, write CSV for the plots"};
   std::uint64_t particles = 1500, seed = 1;
   std::size_t realizations = 4;
   unsigned threads = 0;
-  std::string out = "out/quickstart", source = "a";
+  std::string out = "out/quickstart", source = "a", store_dir;
   app.add_option("--particles", particles, "grains poured per pile (the paper's piles: ~6000)");
   app.add_option("--realizations", realizations, "independent piles (the paper: 1000)");
   app.add_option("--threads", threads, "piles poured at once (0 = all cores)");
@@ -30,10 +64,18 @@ int main(int argc, char** argv) {
   app.add_option("--source", source, "narrow source a (10 x 50 d_p at 60 d_p) or b (10 x 10 at 45)")
       ->check(CLI::IsMember({"a", "b"}));
   app.add_option("--out", out, "output directory");
+  app.add_option("--store", store_dir,
+                 "keep each finished pile in this folder (one file per pile); a rerun pours only the missing ones");
   CLI11_PARSE(app, argc, argv);
+#ifdef GRAINLINE_WITH_MPI
+  deposition::mpi::Environment mpi(argc, argv);
+  const bool root = mpi.root();
+#else
+  const bool root = true;
+#endif
 
   try {
-    std::filesystem::create_directories(out);
+    if (root) std::filesystem::create_directories(out);
     deposition::PileConfig scene;
     scene.particles = particles;
     scene.source = source == "a" ? deposition::PileSource::narrow_a : deposition::PileSource::narrow_b;
@@ -44,42 +86,63 @@ int main(int argc, char** argv) {
     ec.half_width = (1.25 * R + 10) * d;
     ec.height = 0.6 * R * d;
     std::mutex m;
-    analysis::PileEnsemble<2> ensemble(ec);
     analysis::ContactNetwork<2> first;
+    bool have_first = false;
     deposition::EnsembleOptions eo;
     eo.seed = seed;
     eo.threads = threads;
-    eo.progress = [](std::size_t k, std::size_t n, double s) { deposition::print_progress("piles poured", k, n, s); };
+    if (root)
+      eo.progress = [](std::size_t k, std::size_t n, double s) { deposition::print_progress("piles poured", k, n, s); };
     // Each realization pours and analyses one pile; results merge in realization order so
-    // the ensemble does not depend on the thread count.
-    auto piles = deposition::run_ensemble(
-        realizations,
-        [&](std::size_t k, std::uint64_t s) {
-          deposition::PileConfig c = scene;
-          c.seed = s;
-          auto dep = deposition::make_pile_2d(c);
-          const auto r = deposition::pour_and_settle(dep.sim, dep.inserter);
-          auto net = dep.sim.network();
-          analysis::PileEnsemble<2> one(ec);
-          one.add(net);
-          if (k == 0) {
-            std::lock_guard<std::mutex> lock(m);
-            first = net;
-          }
-          return std::pair{std::move(one), r};
-        },
-        eo);
-    double wall = 0, simt = 0;
-    std::uint64_t removed = 0;
-    for (auto& [one, r] : piles) {
-      ensemble.merge(one);
-      wall += r.wall_seconds;
-      simt += r.sim_time;
-      removed += r.removed;
-      if (r.reason != deposition::StopReason::settled)
-        std::fprintf(stderr, "warning: a pile stopped on the time limit, not at rest (KE/particle %.2g J)\n",
-                     r.ke_per_particle);
-    }
+    // the ensemble depends neither on the thread count nor on the number of ranks.
+    auto pour_one = [&](std::size_t k, std::uint64_t s) {
+      deposition::PileConfig c = scene;
+      c.seed = s;
+      auto dep = deposition::make_pile_2d(c);
+      const auto r = deposition::pour_and_settle(dep.sim, dep.inserter);
+      auto net = dep.sim.network();
+      Piles one{analysis::PileEnsemble<2>(ec)};
+      one.ensemble.add(net);
+      one.wall = r.wall_seconds;
+      one.sim = r.sim_time;
+      one.removed = r.removed;
+      one.not_settled = r.reason != deposition::StopReason::settled;
+      if (k == 0) {
+        std::lock_guard<std::mutex> lock(m);
+        first = net;
+        have_first = true;
+      }
+      return one;
+    };
+    const Piles empty{analysis::PileEnsemble<2>(ec)};
+    const deposition::EnsembleKey key{"quickstart_pile2d", source == "a" ? "narrow_a" : "narrow_b", particles, seed};
+    std::optional<deposition::RealizationStore> store;
+    if (!store_dir.empty()) store.emplace(store_dir, key);
+    deposition::ShareCounts counts;
+#ifdef GRAINLINE_WITH_MPI
+    auto merged = deposition::mpi::run_ensemble(realizations, pour_one, empty, eo, store ? &*store : nullptr,
+                                                MPI_COMM_WORLD, &counts);
+    const auto poured = deposition::mpi::sum_over_ranks(counts.poured);
+    const auto reused = deposition::mpi::sum_over_ranks(counts.reused);
+    if (!root) return 0;
+    Piles all = std::move(*merged);
+    std::printf("%zu piles over %d ranks: %llu poured, %llu read from the store\n", realizations, mpi.size(),
+                static_cast<unsigned long long>(poured), static_cast<unsigned long long>(reused));
+#else
+    Piles all = deposition::run_stored_ensemble(realizations, pour_one, empty, store ? &*store : nullptr, eo, &counts);
+    if (store)
+      std::printf("%zu piles: %zu poured, %zu read from %s\n", realizations, counts.poured, counts.reused,
+                  store->folder().c_str());
+#endif
+    const auto& ensemble = all.ensemble;
+    const double wall = all.wall, simt = all.sim;
+    const std::uint64_t removed = all.removed;
+    if (all.not_settled)
+      std::fprintf(stderr, "warning: %llu piles stopped on the time limit, not at rest\n",
+                   static_cast<unsigned long long>(all.not_settled));
+    // The merged ensemble itself, in the store's format: a later run or another machine
+    // reads it back (and the tests compare it bit for bit).
+    deposition::save_result(out + "/ensemble.grle", key, 0, realizations, ensemble);
 
     // Contact lines: streamlines of the ensemble-mean R field, seeded along the top.
     const analysis::GridSampler<2> sampler(ensemble.contact_field(), 1);
@@ -91,8 +154,12 @@ int main(int argc, char** argv) {
     io::write_streamlines_csv(out + "/force_lines.csv", flines);
     io::write_field_csv(out + "/contact_field.csv", ensemble.contact_field());
     io::write_field_csv(out + "/layering_field.csv", ensemble.layering_field());
-    const auto R0 = analysis::contact_vectors(first);
-    io::write_particles_csv(out + "/particles.csv", first, &R0);
+    if (have_first) {
+      const auto R0 = analysis::contact_vectors(first);
+      io::write_particles_csv(out + "/particles.csv", first, &R0);
+    } else {
+      std::printf("pile 0 was read from the store: particles.csv is the one of the run that poured it\n");
+    }
 
     // Base stress: DEM and RW, ensemble mean and standard error.
     {

@@ -3,7 +3,8 @@
 # Run as root on Debian 12 (bookworm) or newer. Safe to run again.
 set -euo pipefail
 pkgs=(cmake g++ make libeigen3-dev libnanoflann-dev doctest-dev libcli11-dev
-      python3 python3-matplotlib python3-numpy)
+      python3 python3-matplotlib python3-numpy
+      libopenmpi-dev openmpi-bin)  # MPI is optional for the library; CI runs the ensemble-over-ranks tests
 [ "${GRAINLINE_WITH_LAMMPS:-0}" = 1 ] && pkgs+=(lammps)
 [ "${GRAINLINE_WITH_FFMPEG:-0}" = 1 ] && pkgs+=(ffmpeg)
 missing=()

@@ -26,6 +26,10 @@ file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 # Each public header compiles on its own (no hidden include-order dependencies).
 file(GLOB_RECURSE grainline_public_headers CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/include/grainline/*.hpp)
+if(NOT MPI_CXX_FOUND)
+  # It stops with #error without MPI, by design; builds with MPI compile it alone too.
+  list(FILTER grainline_public_headers EXCLUDE REGEX "/mpi_ensemble\\.hpp$")
+endif()
 set(header_tus)
 foreach(h IN LISTS grainline_public_headers)
   file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR}/include ${h})
@@ -36,6 +40,9 @@ foreach(h IN LISTS grainline_public_headers)
 endforeach()
 add_library(grainline_headers_alone OBJECT ${header_tus})
 target_link_libraries(grainline_headers_alone PRIVATE grainline::grainline grainline_warnings)
+if(MPI_CXX_FOUND)
+  target_link_libraries(grainline_headers_alone PRIVATE MPI::MPI_CXX)
+endif()
 # Make the header check part of `ctest`: a test that builds the object library.
 add_test(NAME headers/each_public_header_compiles_alone
          COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target grainline_headers_alone)

@@ -145,6 +145,8 @@ struct Cartesian {
   Vec<D> point(const Vec<D>& x) const { return x; }
   Vec<D> project(const Vec<D>&, const Vec<D>& v) const { return v; }
   bool operator==(const Cartesian&) const { return true; }
+  template <class Ar>
+  void archive(Ar&) {}  // nothing to keep
 };
 
 /// 3D piles (SPEC §6): (r, z) cells about a vertical axis through `origin`; a vector v at
@@ -173,6 +175,11 @@ struct Axisymmetric {
     return Vec2(r > 0 ? v.dot(radial) / r : 0.0, v.dot(axis));
   }
   bool operator==(const Axisymmetric& o) const { return origin == o.origin && axis == o.axis; }
+  template <class Ar>
+  void archive(Ar& ar) {
+    ar("origin", origin);
+    ar("axis", axis);
+  }
 };
 
 /// 3D silos (SPEC §6): (x, z) cells averaged over the depth y (or over any one axis):
@@ -196,6 +203,10 @@ struct DepthAveraged {
   Vec2 point(const Vec3& x) const { return keep(x); }
   Vec2 project(const Vec3&, const Vec3& v) const { return keep(v); }
   bool operator==(const DepthAveraged& o) const { return averaged_axis == o.averaged_axis; }
+  template <class Ar>
+  void archive(Ar& ar) {
+    ar("averaged_axis", averaged_axis);
+  }
 
  private:
   Vec2 keep(const Vec3& v) const {
@@ -390,6 +401,81 @@ class Field {
       out.realization_std_error = (var / k).cwiseSqrt();
     }
     return out;
+  }
+
+  /// Saves or loads the field through named records (io/archive.hpp): grid, coordinates,
+  /// counters, and the sums of the cells that hold data (a pile fills a fraction of its
+  /// grid). Loading replaces the whole field; the values come back bit for bit, so
+  /// merging loaded fields gives the same bits as merging the originals.
+  template <class Ar>
+  void archive(Ar& ar) {
+    require(!realization_open(), "Field::archive: the field has an open realization; call end_realization() first");
+    Vec<dim> origin = grid_.origin, cell = grid_.cell;
+    std::array<int, dim> cells = grid_.cells;
+    Coords coords = coords_;
+    std::uint64_t added = added_, outside = outside_, realizations = realizations_;
+    std::vector<std::uint64_t> index, count, real;
+    std::vector<double> weight, weight_sq;
+    std::vector<Value> sum, sum_sq, real_sum, real_sum_sq;
+    if constexpr (!Ar::loading) {
+      for (std::size_t c = 0; c < cells_.size(); ++c) {
+        const auto& s = cells_[c];
+        if (s.count == 0) continue;  // an empty cell holds zero sums: nothing to keep
+        index.push_back(c);
+        count.push_back(s.count);
+        weight.push_back(s.weight);
+        weight_sq.push_back(s.weight_sq);
+        sum.push_back(s.sum);
+        sum_sq.push_back(s.sum_sq);
+        real.push_back(s.realizations);
+        real_sum.push_back(s.real_sum);
+        real_sum_sq.push_back(s.real_sum_sq);
+      }
+    }
+    ar("grid.origin", origin);
+    ar("grid.cell", cell);
+    ar("grid.cells", cells);
+    ar.nested("coords", coords);
+    ar("added", added);
+    ar("outside", outside);
+    ar("realizations", realizations);
+    ar("cells.index", index);
+    ar("cells.count", count);
+    ar("cells.weight", weight);
+    ar("cells.weight_sq", weight_sq);
+    ar("cells.sum", sum);
+    ar("cells.sum_sq", sum_sq);
+    ar("cells.realizations", real);
+    ar("cells.real_sum", real_sum);
+    ar("cells.real_sum_sq", real_sum_sq);
+    if constexpr (Ar::loading) {
+      Grid<dim> g;
+      g.origin = origin;
+      g.cell = cell;
+      g.cells = cells;
+      Field f(g, coords, kernel_);  // validates the grid and the coordinates
+      const std::size_t n = index.size();
+      require(count.size() == n && weight.size() == n && weight_sq.size() == n && sum.size() == n &&
+                  sum_sq.size() == n && real.size() == n && real_sum.size() == n && real_sum_sq.size() == n,
+              "Field::archive: the cell records have different lengths (a damaged file?)");
+      for (std::size_t j = 0; j < n; ++j) {
+        require(index[j] < f.cells_.size() && (j == 0 || index[j] > index[j - 1]),
+                "Field::archive: cell index ", index[j], " is outside the grid or out of order");
+        auto& s = f.cells_[index[j]];
+        s.count = count[j];
+        s.weight = weight[j];
+        s.weight_sq = weight_sq[j];
+        s.sum = sum[j];
+        s.sum_sq = sum_sq[j];
+        s.realizations = real[j];
+        s.real_sum = real_sum[j];
+        s.real_sum_sq = real_sum_sq[j];
+      }
+      f.added_ = added;
+      f.outside_ = outside;
+      f.realizations_ = realizations;
+      *this = std::move(f);
+    }
   }
 
   std::uint64_t added() const { return added_; }      // contributions offered

@@ -43,6 +43,14 @@ struct NetworkFields {
     rw.merge(o.rw);
     layering.merge(o.layering);
   }
+
+  template <class Ar>
+  void archive(Ar& ar) {
+    ar.nested("contact", contact);
+    ar.nested("force", force);
+    ar.nested("rw", rw);
+    ar.nested("layering", layering);
+  }
 };
 
 }  // namespace grainline::analysis

@@ -8,6 +8,8 @@
 // 2D piles bin on (x, y) cells; 3D piles on axisymmetric (r, z) cells (SPEC §6).
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <optional>
 #include <span>
 #include <type_traits>
 #include <vector>
@@ -170,6 +172,66 @@ class PileEnsemble {
     return s;
   }
   const PileEnsembleConfig<D>& config() const { return c_; }
+
+  /// Saves or loads the whole ensemble (configuration included) through named records
+  /// (io/archive.hpp; docs/ensembles.md): what a finished realization leaves on disk, and
+  /// what a later run merges, bit for bit as if it had been kept in memory.
+  template <class Ar>
+  void archive(Ar& ar) {
+    ar("config.d_p", c_.d_p);
+    ar("config.cell", c_.cell);
+    ar("config.half_width", c_.half_width);
+    ar("config.height", c_.height);
+    ar("config.base_top", c_.base_top);
+    ar("config.profile_coords", c_.profile_coords);
+    ar("config.orientation_bins", c_.orientation_bins);
+    ar.nested("fields", fields_);
+    bool profiles = dem_.has_value();
+    ar("has_base_stress", profiles);
+    if constexpr (Ar::loading) {
+      dem_.reset();
+      rwp_.reset();
+      if (profiles) {
+        dem_.emplace(std::vector<double>{});
+        rwp_.emplace(std::vector<double>{});
+      }
+    }
+    if (profiles) {
+      ar.nested("base_stress_dem", *dem_);
+      ar.nested("base_stress_rw", *rwp_);
+    }
+    ar("height.distance", height_distance_);
+    ar("height.sum", height_sum_);
+    // Shapes member by member (PileShape is a plain struct of the metrics header).
+    std::vector<double> h, r, a, pk, z, zn;
+    std::vector<std::uint64_t> bulk;
+    for (const auto& x : shapes_) {
+      h.push_back(x.height), r.push_back(x.radius), a.push_back(x.angle_deg), pk.push_back(x.core_packing);
+      z.push_back(x.coordination), zn.push_back(x.coordination_non_rattlers), bulk.push_back(x.bulk);
+    }
+    ar("shapes.height", h);
+    ar("shapes.radius", r);
+    ar("shapes.angle_deg", a);
+    ar("shapes.core_packing", pk);
+    ar("shapes.coordination", z);
+    ar("shapes.coordination_non_rattlers", zn);
+    ar("shapes.bulk", bulk);
+    ar("stranded", stranded_);
+    ar("orientation", orientation_);
+    std::uint64_t n = realizations_;
+    ar("realizations", n);
+    if constexpr (Ar::loading) {
+      const std::size_t m = h.size();
+      require(r.size() == m && a.size() == m && pk.size() == m && z.size() == m && zn.size() == m &&
+                  bulk.size() == m && height_sum_.size() == height_distance_.size() &&
+                  orientation_.size() == static_cast<std::size_t>(c_.orientation_bins),
+              "PileEnsemble::archive: records of different lengths (a damaged file?)");
+      shapes_.resize(m);
+      for (std::size_t k = 0; k < m; ++k)
+        shapes_[k] = PileShape{h[k], r[k], a[k], pk[k], z[k], zn[k], static_cast<std::size_t>(bulk[k])};
+      realizations_ = static_cast<std::size_t>(n);
+    }
+  }
 
  private:
   static Grid<2> grid(const PileEnsembleConfig<D>& c) {

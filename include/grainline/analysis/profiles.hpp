@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <map>
 #include <optional>
@@ -252,6 +253,27 @@ class EnsembleProfile {
   }
   bool keeps_realizations() const { return keep_; }
   const std::vector<std::vector<double>>& kept() const { return kept_; }
+
+  /// Saves or loads the whole state through named records (io/archive.hpp).
+  template <class Ar>
+  void archive(Ar& ar) {
+    std::vector<std::uint64_t> n(n_.begin(), n_.end());
+    std::uint64_t realizations = realizations_;
+    ar("coord", coord_);
+    ar("count", n);
+    ar("mean", mean_);
+    ar("m2", m2_);
+    ar("realizations", realizations);
+    ar("keep_realizations", keep_);
+    ar("kept", kept_);
+    if constexpr (Ar::loading) {
+      require(n.size() == coord_.size() && mean_.size() == coord_.size() && m2_.size() == coord_.size(),
+              "EnsembleProfile::archive: ", coord_.size(), " points but ", n.size(), " counts, ", mean_.size(),
+              " means, ", m2_.size(), " second moments (a damaged file?)");
+      n_.assign(n.begin(), n.end());
+      realizations_ = static_cast<std::size_t>(realizations);
+    }
+  }
 
  private:
   std::vector<double> coord_;

@@ -10,6 +10,7 @@
 // bins below a realization's base are NaN for it (EnsembleProfile skips them).
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <span>
 #include <type_traits>
 #include <vector>
@@ -117,6 +118,30 @@ class SiloEnsemble {
   }
   double stranded_fraction() const { return realizations_ ? stranded_ / realizations_ : 0; }
   const SiloEnsembleConfig& config() const { return c_; }
+
+  /// Saves or loads the whole ensemble (configuration included) through named records
+  /// (io/archive.hpp; docs/ensembles.md), bit for bit.
+  template <class Ar>
+  void archive(Ar& ar) {
+    ar("config.d_p", c_.d_p);
+    ar("config.cell", c_.cell);
+    ar("config.half_width", c_.half_width);
+    ar("config.height", c_.height);
+    ar("config.base_top", c_.base_top);
+    ar("config.depth_bin", c_.depth_bin);
+    ar("config.max_depth", c_.max_depth);
+    ar.nested("fields", fields_);
+    ar.nested("mean_force_dem", fn_);
+    ar.nested("mean_force_rw", fn_rw_);
+    ar.nested("wall_load_dem", wall_dem_);
+    ar.nested("wall_load_rw", wall_rw_);
+    ar("fill_sum", fill_sum_);
+    ar("fill_sq", fill_sq_);
+    ar("stranded", stranded_);
+    std::uint64_t n = realizations_;
+    ar("realizations", n);
+    if constexpr (Ar::loading) realizations_ = static_cast<std::size_t>(n);
+  }
 
   /// Mean, standard error and Janssen fit of a depth profile, over depths that lie above
   /// the base in every realization (below the shallowest fill, the deepest bins mix the

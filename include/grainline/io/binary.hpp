@@ -111,28 +111,29 @@ class BinaryWriter {
 class BinaryReader {
  public:
   /// Reads and verifies a whole file written by BinaryWriter::save.
+  /// `what` names the kind of file in errors ("checkpoint", "ensemble file").
   static BinaryReader load(const std::string& path, const std::string& magic,
-                           std::uint32_t version) {
+                           std::uint32_t version, const std::string& what = "checkpoint") {
     std::ifstream is(path, std::ios::binary);
-    require(bool(is), "cannot open checkpoint '", path, "'");
+    require(bool(is), "cannot open ", what, " '", path, "'");
     std::vector<unsigned char> all((std::istreambuf_iterator<char>(is)), std::istreambuf_iterator<char>());
     const std::size_t head = magic.size() + sizeof(std::uint32_t) + sizeof(std::uint64_t);
     require(all.size() >= head && std::memcmp(all.data(), magic.data(), magic.size()) == 0,
-            "'", path, "' is not a grainline checkpoint (bad magic)");
+            "'", path, "' is not a grainline ", what, " (bad magic)");
     std::uint32_t ver;
     std::uint64_t n;
     std::memcpy(&ver, all.data() + magic.size(), sizeof ver);
     std::memcpy(&n, all.data() + magic.size() + sizeof ver, sizeof n);
-    require(ver == version, "checkpoint '", path, "' has format version ", ver,
+    require(ver == version, what, " '", path, "' has format version ", ver,
             "; this build reads version ", version);
     require(all.size() >= head + sizeof(std::uint64_t) && n <= all.size() - head - sizeof(std::uint64_t),
-            "checkpoint '", path, "' is truncated: header announces ", n, " payload bytes, file has ",
+            what, " '", path, "' is truncated: header announces ", n, " payload bytes, file has ",
             all.size() < head ? 0 : all.size() - head);
-    require(all.size() == head + n + sizeof(std::uint64_t), "checkpoint '", path,
+    require(all.size() == head + n + sizeof(std::uint64_t), what, " '", path,
             "' has ", all.size() - head - n - sizeof(std::uint64_t), " unexpected trailing bytes");
     std::uint64_t h;
     std::memcpy(&h, all.data() + head + n, sizeof h);
-    require(h == fnv1a64(all.data() + head, n), "checkpoint '", path,
+    require(h == fnv1a64(all.data() + head, n), what, " '", path,
             "' is corrupt: checksum mismatch");
     BinaryReader r;
     r.buf_.assign(all.begin() + head, all.begin() + head + n);
@@ -189,6 +190,7 @@ class BinaryReader {
     pos_ += n;
   }
   bool at_end() const { return pos_ == buf_.size(); }
+  std::size_t remaining() const { return buf_.size() - pos_; }
   const std::string& path() const { return path_; }
 
  private:
