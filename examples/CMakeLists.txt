@@ -23,3 +23,17 @@ foreach(src IN LISTS example_sources)
 endforeach()
 grainline_example_with_mpi(quickstart)
 add_subdirectory(paper)
+
+if(GRAINLINE_BUILD_TESTS)
+  # Ensembles over ranks and across runs (check_ensemble_runs.cmake): tiny piles, ~20 s each.
+  set(_mpirun_arg)
+  if(MPI_CXX_FOUND AND GRAINLINE_MPIEXEC)
+    set(_mpirun_arg -DMPIRUN=${GRAINLINE_MPIEXEC})
+    add_test(NAME examples/quickstart_over_2_ranks_gives_the_serial_bits
+             COMMAND ${CMAKE_COMMAND} -DQUICKSTART=$<TARGET_FILE:quickstart> -DMODE=ranks ${_mpirun_arg}
+                     -DOUT=${CMAKE_CURRENT_BINARY_DIR}/ensemble_ranks_test -P ${CMAKE_CURRENT_SOURCE_DIR}/check_ensemble_runs.cmake)
+  endif()
+  add_test(NAME examples/quickstart_rerun_completes_a_killed_ensemble_to_the_same_bits
+           COMMAND ${CMAKE_COMMAND} -DQUICKSTART=$<TARGET_FILE:quickstart> -DMODE=resume ${_mpirun_arg}
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/ensemble_resume_test -P ${CMAKE_CURRENT_SOURCE_DIR}/check_ensemble_runs.cmake)
+endif()
