@@ -1,6 +1,7 @@
 # Test of the paper driver's reuse of a poured ensemble (run by ctest, see CMakeLists.txt):
 # an ensemble is reused only for the same grains, ensemble size and seed, and one poured
-# from another source height goes to its own folder. Tiny piles (150 grains x 2), ~2 s each.
+# from another source height goes to its own folder, and a larger ensemble pours only the
+# realizations it lacks. Tiny piles (150 grains x 2), ~2 s each.
 # usage: cmake -DPAPER=<driver> -DOUT=<scratch folder> -P check_reuse.cmake
 file(REMOVE_RECURSE "${OUT}")
 function(pour expect_reuse)
@@ -34,4 +35,16 @@ endif()
 file(STRINGS "${OUT}/pile2d_narrow_bottom20/summary.csv" bottom REGEX "^source_bottom_dp,")
 if(NOT bottom STREQUAL "source_bottom_dp,20")
   message(FATAL_ERROR "pile2d_narrow_bottom20/summary.csv: expected source_bottom_dp,20, found '${bottom}'")
+endif()
+# Below the whole-case reuse, each realization is kept: a larger ensemble of the same case
+# pours only the new realizations and reads the others from the case's store.
+execute_process(COMMAND "${PAPER}" fig2 --case pile2d_narrow --particles 150 --realizations 3 --threads 1
+                        --out "${OUT}" --seed 2
+                OUTPUT_VARIABLE out ERROR_VARIABLE err RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0 OR NOT out MATCHES "pile2d_narrow: 1 realizations poured, 2 read from")
+  message(FATAL_ERROR "paper fig2 --realizations 3 --seed 2: expected 1 poured and 2 read (${rc}):\n${out}\n${err}")
+endif()
+file(STRINGS "${OUT}/pile2d_narrow/summary.csv" n REGEX "^realizations,")
+if(NOT n STREQUAL "realizations,3")
+  message(FATAL_ERROR "pile2d_narrow/summary.csv: expected realizations,3, found '${n}'")
 endif()

@@ -276,8 +276,19 @@ int main(int argc, char** argv) {
   evo->add_option("--realizations", evo_realizations, "piles averaged per frame")->capture_default_str();
   evo->add_option("--interval", interval, "seconds between frames (paper: 0.25)")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+#ifdef GRAINLINE_WITH_MPI
+  // Under mpirun every subcommand but evolution spreads its realizations over the ranks;
+  // rank 0 merges, prints and writes, the others only pour (their stdout is closed, so a
+  // job's log is rank 0's; errors still reach stderr with their rank).
+  deposition::mpi::Environment mpi(argc, argv);
+  paper::ranks() = {mpi.rank(), mpi.size()};
+  if (!mpi.root()) std::freopen("/dev/null", "w", stdout);
+#endif
 
   try {
+    grainline::require(!(*evo && paper::ranks().size > 1),
+                       "paper evolution runs on one process (its frames are not spread over ranks); run it without "
+                       "mpirun, or with -np 1");
     std::filesystem::create_directories(k.out);
     if (*fig2) run_piles(k, pk);
     if (*fig3) run_silos(k, sk);

@@ -2,7 +2,10 @@
 // What every figure of examples/paper/paper.cpp shares: one "case" (a scene poured as an
 // ensemble, analysed, written as CSV into its own folder), for piles and for silos, in 2D
 // and 3D. A case whose folder already holds a summary of the same size is reused, so
-// fig4 and supp11 draw the ensembles fig2 and fig3 poured (--force pours again).
+// fig4 and supp11 draw the ensembles fig2 and fig3 poured (--force pours again). Below
+// that, each finished realization is kept in <case>/realizations/<key>/ (one small file,
+// deposition/realization_store.hpp): a killed run resumes, a larger --realizations pours
+// only the new ones, and under mpirun the realizations are spread over the ranks.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -19,7 +22,11 @@
 #include <vector>
 
 #include "grainline/analysis/silo_ensemble.hpp"
+#include "grainline/deposition/realization_store.hpp"
 #include "grainline/grainline.hpp"
+#ifdef GRAINLINE_WITH_MPI
+#include "grainline/deposition/mpi_ensemble.hpp"
+#endif
 
 namespace paper {
 
@@ -103,6 +110,14 @@ struct PourTotals {
     not_settled += o.not_settled;
     count += o.count;
   }
+  template <class Ar>
+  void archive(Ar& ar) {
+    ar("wall_seconds", wall);
+    ar("sim_seconds", sim);
+    ar("removed", removed);
+    ar("not_settled", not_settled);
+    ar("count", count);
+  }
   void put(Summary& s) const {
     const double n = count ? static_cast<double>(count) : 1.0;
     s.put("simulated_seconds_per_realization", sim / n);
@@ -112,15 +127,80 @@ struct PourTotals {
   }
 };
 
-/// Merges the per-realization (ensemble, totals) pairs of run_ensemble, in realization
-/// order, into one ensemble configured by `config`.
-template <class Ensemble, class Config, class Results>
-std::pair<Ensemble, PourTotals> merge_realizations(const Config& config, Results& results) {
-  std::pair<Ensemble, PourTotals> all{Ensemble(config), PourTotals{}};
-  for (auto& [one, t] : results) {
-    all.first.merge(one);
-    all.second.merge(t);
+/// This process's place in an mpirun job (rank 0 of 1 without MPI): only rank 0 prints
+/// and writes; the others pour their share and hand it to rank 0.
+struct Ranks {
+  int rank = 0, size = 1;
+  bool root() const { return rank == 0; }
+};
+inline Ranks& ranks() {
+  static Ranks r;
+  return r;
+}
+
+/// One realization's result, or the merge of many in realization order: the ensemble's
+/// analysis and the totals of its pours.
+template <class E>
+struct Realized {
+  E ensemble;
+  PourTotals totals;
+  void merge(const Realized& o) {
+    ensemble.merge(o.ensemble);
+    totals.merge(o.totals);
   }
+  template <class Ar>
+  void archive(Ar& ar) {
+    ar.nested("ensemble", ensemble);
+    ar.nested("pours", totals);
+  }
+};
+
+/// Plain names of the protocols, for the store's folder names.
+inline const char* protocol_name(deposition::PileSource s) {
+  switch (s) {
+    case deposition::PileSource::narrow_a: return "narrow_a";
+    case deposition::PileSource::narrow_b: return "narrow_b";
+    case deposition::PileSource::rained: return "rained";
+  }
+  return "unknown";
+}
+inline const char* protocol_name(deposition::SiloWalls w) {
+  switch (w) {
+    case deposition::SiloWalls::rough: return "rough";
+    case deposition::SiloWalls::smooth_frictional: return "smooth_frictional";
+    case deposition::SiloWalls::smooth_frictionless: return "smooth_frictionless";
+  }
+  return "unknown";
+}
+
+/// Realizations 0 .. count-1 of one case, merged in realization order: those in the
+/// case's store (dir/realizations/<key>/) are read, the others poured by f(k, seed_k) and
+/// stored as each finishes (--force pours them all again); over the ranks under mpirun.
+/// The merged result on rank 0, nullopt on the other ranks.
+template <class E, class F>
+std::optional<Realized<E>> run_case_ensemble(const std::string& dir, const deposition::EnsembleKey& key,
+                                             std::size_t count, F&& f, const E& empty,
+                                             const deposition::EnsembleOptions& eo, bool force) {
+  const deposition::RealizationStore store(dir + "/realizations", key,
+                                           force ? deposition::RealizationStore::Mode::overwrite
+                                                 : deposition::RealizationStore::Mode::reuse);
+  const Realized<E> none{empty, PourTotals{}};
+  deposition::ShareCounts c;
+  std::optional<Realized<E>> all;
+  std::uint64_t poured = 0, reused = 0;
+#ifdef GRAINLINE_WITH_MPI
+  all = deposition::mpi::run_ensemble(count, f, none, eo, &store, MPI_COMM_WORLD, &c);
+  poured = deposition::mpi::sum_over_ranks(c.poured);
+  reused = deposition::mpi::sum_over_ranks(c.reused);
+#else
+  all = deposition::run_stored_ensemble(count, f, none, &store, eo, &c);
+  poured = c.poured;
+  reused = c.reused;
+#endif
+  if (ranks().root())  // (the other ranks' stdout is closed by main; this is rank 0's line)
+    std::printf("%s: %llu realizations poured, %llu read from %s (%d rank%s)\n", key.scene.c_str(),
+                static_cast<unsigned long long>(poured), static_cast<unsigned long long>(reused),
+                store.folder().c_str(), ranks().size, ranks().size == 1 ? "" : "s");
   return all;
 }
 
@@ -128,7 +208,8 @@ inline deposition::EnsembleOptions ensemble_options(const Knobs& k, const char* 
   deposition::EnsembleOptions eo;
   eo.seed = k.seed;
   eo.threads = k.threads;
-  eo.progress = [what](std::size_t d, std::size_t n, double s) { deposition::print_progress(what, d, n, s); };
+  if (ranks().root())  // each rank counts its own share; one progress line is enough
+    eo.progress = [what](std::size_t d, std::size_t n, double s) { deposition::print_progress(what, d, n, s); };
   return eo;
 }
 
@@ -148,6 +229,19 @@ void write_lines(const std::string& dir, const Ens& e, std::array<const char*, 2
   io::write_streamlines_csv(dir + "/rw_lines.csv", lines_of(e.rw_field()), axes);
   io::write_field_csv(dir + "/contact_field.csv", e.contact_field());
   io::write_field_csv(dir + "/layering_field.csv", e.layering_field());
+}
+
+/// The first realization's particles with R (particles.csv), when this run poured it; a
+/// realization 0 read from the store left its particles.csv from the run that poured it.
+template <int D>
+void write_first(const std::string& dir, const analysis::ContactNetwork<D>& first, bool poured) {
+  if (poured) {
+    const auto R0 = analysis::contact_vectors(first);
+    io::write_particles_csv(dir + "/particles.csv", first, &R0);
+  } else if (!std::filesystem::exists(dir + "/particles.csv")) {
+    std::fprintf(stderr, "note: realization 0 was read from the store; %s/particles.csv is not written\n",
+                 dir.c_str());
+  }
 }
 
 /// Total-variation distance between two profiles normalised by T_W: half the integral of
@@ -312,44 +406,41 @@ void run_pile_case(const PileCase& pc, const Knobs& k) {
   std::printf("\n");
   std::mutex m;
   analysis::ContactNetwork<D> first;
+  bool have_first = false;
   const auto t0 = std::chrono::steady_clock::now();
-  auto results = deposition::run_ensemble(
-      k.realizations,
+  // The key names all that makes realization k: the case (scene, its folder), the source,
+  // the grains and the seed family; not the ensemble size, so a larger one extends it.
+  const deposition::EnsembleKey key{pc.folder(), protocol_name(pc.scene.source), pc.scene.particles, k.seed};
+  auto merged = run_case_ensemble(
+      dir, key, k.realizations,
       [&](std::size_t r, std::uint64_t s) {
         deposition::PileConfig c = pc.scene;
         c.seed = s;
-        PourTotals t;
-        analysis::PileEnsemble<D> one(ec);
-        if constexpr (D == 2) {
-          auto dep = deposition::make_pile_2d(c);
-          t.add(deposition::pour_and_settle(dep.sim, dep.inserter));
+        Realized<analysis::PileEnsemble<D>> one{analysis::PileEnsemble<D>(ec), PourTotals{}};
+        auto run = [&](auto dep) {
+          one.totals.add(deposition::pour_and_settle(dep.sim, dep.inserter));
           const auto net = dep.sim.network();
-          one.add(net);
+          one.ensemble.add(net);
           if (r == 0) {
             std::lock_guard<std::mutex> lock(m);
             first = net;
+            have_first = true;
           }
-        } else {
-          auto dep = deposition::make_pile_3d(c);
-          t.add(deposition::pour_and_settle(dep.sim, dep.inserter));
-          const auto net = dep.sim.network();
-          one.add(net);
-          if (r == 0) {
-            std::lock_guard<std::mutex> lock(m);
-            first = net;
-          }
-        }
-        return std::pair{std::move(one), t};
+        };
+        if constexpr (D == 2) run(deposition::make_pile_2d(c));
+        else run(deposition::make_pile_3d(c));
+        return one;
       },
-      ensemble_options(k, "piles poured"));
+      analysis::PileEnsemble<D>(ec), ensemble_options(k, "piles poured"), k.force);
+  if (!merged) return;  // not rank 0: its share is with rank 0
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  auto [e, totals] = merge_realizations<analysis::PileEnsemble<D>>(ec, results);
+  const auto& e = merged->ensemble;
+  const auto& totals = merged->totals;
   if (totals.not_settled)
     std::fprintf(stderr, "warning: %zu piles stopped on the time limit, not at rest\n", totals.not_settled);
 
   write_lines(dir, e, D == 2 ? std::array<const char*, 2>{"x", "y"} : std::array<const char*, 2>{"r", "z"});
-  const auto R0 = analysis::contact_vectors(first);
-  io::write_particles_csv(dir + "/particles.csv", first, &R0);
+  write_first(dir, first, have_first);
   const auto& a = e.base_stress_dem();
   const auto& b = e.base_stress_rw();
   const auto am = a.mean(), ae = a.standard_error(), bm = b.mean(), be = b.standard_error();
@@ -466,33 +557,36 @@ void run_silo_case(const SiloCase& sc, const Knobs& k) {
               k.realizations);
   std::mutex m;
   analysis::ContactNetwork<D> first;
+  bool have_first = false;
   const auto t0 = std::chrono::steady_clock::now();
-  auto results = deposition::run_ensemble(
-      k.realizations,
+  const deposition::EnsembleKey key{sc.name, protocol_name(scene.walls), scene.particles, k.seed};
+  auto merged = run_case_ensemble(
+      dir, key, k.realizations,
       [&](std::size_t r, std::uint64_t s) {
         deposition::SiloConfig c = scene;
         c.seed = s;
-        PourTotals t;
-        analysis::SiloEnsemble<D> one(ec);
+        Realized<analysis::SiloEnsemble<D>> one{analysis::SiloEnsemble<D>(ec), PourTotals{}};
         auto run = [&](auto dep) {
-          t.add(deposition::pour_and_settle(dep.sim, dep.inserter));
+          one.totals.add(deposition::pour_and_settle(dep.sim, dep.inserter));
           const auto net = dep.sim.network();
-          one.add(net);
+          one.ensemble.add(net);
           if (r == 0) {
             std::lock_guard<std::mutex> lock(m);
             first = net;
+            have_first = true;
           }
         };
         if constexpr (D == 2) run(deposition::make_silo_2d(c));
         else run(deposition::make_silo_3d(c));
-        return std::pair{std::move(one), t};
+        return one;
       },
-      ensemble_options(k, "silos filled"));
+      analysis::SiloEnsemble<D>(ec), ensemble_options(k, "silos filled"), k.force);
+  if (!merged) return;  // not rank 0
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  auto [e, totals] = merge_realizations<analysis::SiloEnsemble<D>>(ec, results);
+  const auto& e = merged->ensemble;
+  const auto& totals = merged->totals;
   write_lines(dir, e, D == 2 ? std::array<const char*, 2>{"x", "y"} : std::array<const char*, 2>{"x", "z"});
-  const auto R0 = analysis::contact_vectors(first);
-  io::write_particles_csv(dir + "/particles.csv", first, &R0);
+  write_first(dir, first, have_first);
   {
     std::ofstream os(dir + "/depth_profiles.csv");
     os << "depth_over_dp,fn_dem,fn_dem_stderr,fn_rw,fn_rw_stderr,wall_dem,wall_dem_stderr,wall_rw,wall_rw_stderr\n";

@@ -86,7 +86,12 @@ void load_result(const std::string& path, const EnsembleKey& key, std::uint64_t 
 /// The folder of one ensemble's realizations.
 class RealizationStore {
  public:
-  RealizationStore(const std::string& root, EnsembleKey key) : key_(std::move(key)) {
+  /// reuse: read the realizations present (resume, extend); overwrite: pour them all
+  /// again, replacing their files (a --force run).
+  enum class Mode { reuse, overwrite };
+
+  RealizationStore(const std::string& root, EnsembleKey key, Mode mode = Mode::reuse)
+      : key_(std::move(key)), mode_(mode) {
     require(!key_.scene.empty() && !key_.protocol.empty(), "RealizationStore: the key needs a scene and a protocol");
     for (char c : key_.folder())
       require(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.',
@@ -105,8 +110,9 @@ class RealizationStore {
     std::snprintf(name, sizeof name, "r%06zu.grle", k);
     return (std::filesystem::path(dir_) / name).string();
   }
-  /// A finished realization is on disk (a run killed mid-write leaves only a temporary).
-  bool has(std::size_t k) const { return std::filesystem::exists(path(k)); }
+  /// A finished realization is on disk to be reused (a run killed mid-write leaves only a
+  /// temporary; in overwrite mode nothing counts as there).
+  bool has(std::size_t k) const { return mode_ == Mode::reuse && std::filesystem::exists(path(k)); }
   /// Indices below `count` not on disk yet.
   std::vector<std::size_t> missing(std::size_t count) const {
     std::vector<std::size_t> m;
@@ -126,6 +132,7 @@ class RealizationStore {
 
  private:
   EnsembleKey key_;
+  Mode mode_;
   std::string dir_;
 };
 
