@@ -42,11 +42,12 @@ struct Piles {
   }
   template <class Ar>
   void archive(Ar& ar) {
-    ar.nested("pile_ensemble", ensemble);
-    ar("pour.wall_seconds", wall);
-    ar("pour.sim_seconds", sim);
-    ar("pour.removed", removed);
-    ar("pour.not_settled", not_settled);
+    // The record names of the paper driver's realizations (paper_common.hpp, Realized).
+    ar.nested("ensemble", ensemble);
+    ar("pours.wall_seconds", wall);
+    ar("pours.sim_seconds", sim);
+    ar("pours.removed", removed);
+    ar("pours.not_settled", not_settled);
   }
 };
 }  // namespace
@@ -140,8 +141,8 @@ int main(int argc, char** argv) {
     if (all.not_settled)
       std::fprintf(stderr, "warning: %llu piles stopped on the time limit, not at rest\n",
                    static_cast<unsigned long long>(all.not_settled));
-    // The merged ensemble itself, in the store's format: a later run or another machine
-    // reads it back (and the tests compare it bit for bit).
+    // The merged ensemble itself (without timings, so runs compare byte for byte), in the
+    // store's format: a later run or another machine reads it back.
     deposition::save_result(out + "/ensemble.grle", key, 0, realizations, ensemble);
 
     // Contact lines: streamlines of the ensemble-mean R field, seeded along the top.
@@ -158,7 +159,7 @@ int main(int argc, char** argv) {
       const auto R0 = analysis::contact_vectors(first);
       io::write_particles_csv(out + "/particles.csv", first, &R0);
     } else {
-      std::printf("pile 0 was read from the store: particles.csv is the one of the run that poured it\n");
+      std::printf("pile 0 was read from the store: particles.csv is not written (the run that poured it wrote it)\n");
     }
 
     // Base stress: DEM and RW, ensemble mean and standard error.

@@ -435,6 +435,9 @@ void run_pile_case(const PileCase& pc, const Knobs& k) {
   if (!merged) return;  // not rank 0: its share is with rank 0
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const auto& e = merged->ensemble;
+  // The merged ensemble in the store's format (O(cells)): small enough to keep with the
+  // results, and read back by deposition::load_result without pouring.
+  deposition::save_result(dir + "/ensemble.grle", key, 0, k.realizations, e);
   const auto& totals = merged->totals;
   if (totals.not_settled)
     std::fprintf(stderr, "warning: %zu piles stopped on the time limit, not at rest\n", totals.not_settled);
@@ -584,6 +587,7 @@ void run_silo_case(const SiloCase& sc, const Knobs& k) {
   if (!merged) return;  // not rank 0
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const auto& e = merged->ensemble;
+  deposition::save_result(dir + "/ensemble.grle", key, 0, k.realizations, e);
   const auto& totals = merged->totals;
   write_lines(dir, e, D == 2 ? std::array<const char*, 2>{"x", "y"} : std::array<const char*, 2>{"x", "z"});
   write_first(dir, first, have_first);

@@ -11,6 +11,13 @@
 #if !__has_include(<mpi.h>)
 #error "grainline/deposition/mpi_ensemble.hpp needs MPI: install libopenmpi-dev and link MPI::MPI_CXX (find_package(MPI COMPONENTS CXX)), or run ensembles on one process with deposition/ensemble.hpp"
 #endif
+// The C API only: the deprecated C++ bindings (OpenMPI's, MPICH's) warn and are not used.
+#ifndef OMPI_SKIP_MPICXX
+#define OMPI_SKIP_MPICXX 1
+#endif
+#ifndef MPICH_SKIP_MPICXX
+#define MPICH_SKIP_MPICXX 1
+#endif
 #include <mpi.h>
 
 #include <cstdint>

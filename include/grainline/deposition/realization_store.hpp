@@ -97,10 +97,11 @@ class RealizationStore {
       require(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.',
               "RealizationStore: '", key_.folder(), "' is not a plain folder name (letters, digits, - _ . only)");
     dir_ = (std::filesystem::path(root) / key_.folder()).string();
+    // Ranks create it at once: only a folder that is still missing afterwards is an error.
     std::error_code ec;
     std::filesystem::create_directories(dir_, ec);
-    require(!ec && std::filesystem::is_directory(dir_), "RealizationStore: cannot create folder '", dir_,
-            "': ", ec.message());
+    require(std::filesystem::is_directory(dir_), "RealizationStore: cannot create folder '", dir_, "': ",
+            ec.message());
   }
 
   const EnsembleKey& key() const { return key_; }
