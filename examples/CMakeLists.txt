@@ -33,6 +33,12 @@ if(GRAINLINE_BUILD_TESTS)
              COMMAND ${CMAKE_COMMAND} -DQUICKSTART=$<TARGET_FILE:quickstart> -DMODE=ranks ${_mpirun_arg}
                      -DOUT=${CMAKE_CURRENT_BINARY_DIR}/ensemble_ranks_test -P ${CMAKE_CURRENT_SOURCE_DIR}/check_ensemble_runs.cmake)
   endif()
+  find_program(GRAINLINE_BASH bash)
+  if(GRAINLINE_BASH)
+    add_test(NAME examples/quickstart_killed_by_sigkill_then_rerun_gives_the_uninterrupted_bits
+             COMMAND ${GRAINLINE_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/check_killed_run.sh $<TARGET_FILE:quickstart>
+                     ${CMAKE_CURRENT_BINARY_DIR}/ensemble_killed_test)
+  endif()
   add_test(NAME examples/quickstart_rerun_completes_a_killed_ensemble_to_the_same_bits
            COMMAND ${CMAKE_COMMAND} -DQUICKSTART=$<TARGET_FILE:quickstart> -DMODE=resume ${_mpirun_arg}
                    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/ensemble_resume_test -P ${CMAKE_CURRENT_SOURCE_DIR}/check_ensemble_runs.cmake)
