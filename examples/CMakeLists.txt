@@ -11,9 +11,37 @@ function(grainline_example name)
   # The argument checks and main wrapper every program shares (program_args.hpp, cli_args.hpp).
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/examples/support)
 endfunction()
+# The ensemble drivers spread realizations over ranks when MPI is there (mpirun -np N).
+function(grainline_example_with_mpi name)
+  if(MPI_CXX_FOUND)
+    target_link_libraries(${name} PRIVATE MPI::MPI_CXX)
+    target_compile_definitions(${name} PRIVATE GRAINLINE_WITH_MPI=1)
+  endif()
+endfunction()
 file(GLOB example_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 foreach(src IN LISTS example_sources)
   get_filename_component(stem ${src} NAME_WE)
   grainline_example(${stem} ${src})
 endforeach()
+grainline_example_with_mpi(quickstart)
 add_subdirectory(paper)
+
+if(GRAINLINE_BUILD_TESTS)
+  # Ensembles over ranks and across runs (check_ensemble_runs.cmake): tiny piles, ~20 s each.
+  set(_mpirun_arg)
+  if(MPI_CXX_FOUND AND GRAINLINE_MPIEXEC)
+    set(_mpirun_arg -DMPIRUN=${GRAINLINE_MPIEXEC})
+    add_test(NAME examples/quickstart_over_2_ranks_gives_the_serial_bits
+             COMMAND ${CMAKE_COMMAND} -DQUICKSTART=$<TARGET_FILE:quickstart> -DMODE=ranks ${_mpirun_arg}
+                     -DOUT=${CMAKE_CURRENT_BINARY_DIR}/ensemble_ranks_test -P ${CMAKE_CURRENT_SOURCE_DIR}/check_ensemble_runs.cmake)
+  endif()
+  find_program(GRAINLINE_BASH bash)
+  if(GRAINLINE_BASH)
+    add_test(NAME examples/quickstart_killed_by_sigkill_then_rerun_gives_the_uninterrupted_bits
+             COMMAND ${GRAINLINE_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/check_killed_run.sh $<TARGET_FILE:quickstart>
+                     ${CMAKE_CURRENT_BINARY_DIR}/ensemble_killed_test)
+  endif()
+  add_test(NAME examples/quickstart_rerun_completes_a_killed_ensemble_to_the_same_bits
+           COMMAND ${CMAKE_COMMAND} -DQUICKSTART=$<TARGET_FILE:quickstart> -DMODE=resume ${_mpirun_arg}
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/ensemble_resume_test -P ${CMAKE_CURRENT_SOURCE_DIR}/check_ensemble_runs.cmake)
+endif()
