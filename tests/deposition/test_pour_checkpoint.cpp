@@ -71,3 +71,32 @@ TEST_CASE("pour checkpoint: a plain simulation checkpoint is refused as pour pro
                        doctest::Contains("holds no pour progress"), grainline::Error);
   std::remove(path.c_str());
 }
+
+TEST_CASE("pour checkpoint: progress saved under another configuration is refused, not resumed (both inserters)") {
+  // The same inserter kind with another total, or another source: the saved progress
+  // (grains inserted, batches, next step) belongs to another protocol.
+  for (auto kind : {InserterKind::pour, InserterKind::batch}) {
+    CAPTURE(static_cast<int>(kind));
+    PileConfig c;
+    c.particles = 50;
+    c.inserter = kind;
+    auto a = make_pile_2d(c);
+    a.sim.run(100);
+    a.inserter.maybe_insert(a.sim);
+    const auto path = (std::filesystem::temp_directory_path() / "grainline_pour_config.bin").string();
+    save_pour_checkpoint(path, a.sim, a.inserter);
+    c.particles = 60;
+    auto b = make_pile_2d(c);
+    CHECK_THROWS_WITH_AS(load_pour_checkpoint<decltype(b.sim)>(path, b.inserter, b.sim.options()),
+                         doctest::Contains("another insertion configuration"), grainline::Error);
+    c.particles = 50;
+    c.source = PileSource::narrow_b;
+    auto e = make_pile_2d(c);
+    CHECK_THROWS_WITH_AS(load_pour_checkpoint<decltype(e.sim)>(path, e.inserter, e.sim.options()),
+                         doctest::Contains("another insertion configuration"), grainline::Error);
+    c.source = PileSource::narrow_a;
+    auto same = make_pile_2d(c);
+    CHECK_NOTHROW((void)load_pour_checkpoint<decltype(same.sim)>(path, same.inserter, same.sim.options()));
+    std::remove(path.c_str());
+  }
+}

@@ -242,6 +242,7 @@ class FixPourInserter {
     w.put(nfreq_);
     w.put(dt_);
     w.put(g_);
+    w.put(fingerprint());
   }
   void load(io::BinaryReader& r) {
     inserted_ = r.get<std::uint64_t>();
@@ -253,9 +254,15 @@ class FixPourInserter {
     nfreq_ = r.get<std::uint64_t>();
     dt_ = r.get<double>();
     g_ = r.get<double>();
+    detail::check_progress(r, fingerprint(), inserted_, c_.total);
+    require(batches_ <= inserted_ + missing_ + 1 && (!started_ || (nfreq_ >= 1 && dt_ > 0 && g_ > 0)), "'",
+            r.path(), "' is inconsistent: implausible pour progress");
   }
 
  private:
+  std::uint64_t fingerprint() const {
+    return detail::protocol_fingerprint<D>(c_.region, c_.sizes, c_.fraction, c_.total, c_.vertical_velocity);
+  }
   // fix pour needs gravity along -up (LAMMPS: -y in 2D, -z in 3D) and refuses a change of
   // time step or gravity once pouring started (nfreq and the velocities depend on them).
   template <class Sim>

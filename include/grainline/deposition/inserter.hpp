@@ -27,6 +27,37 @@ double particle_measure(double r) {
 template <int D>
 constexpr double k_rsa_jamming = D == 2 ? 0.547 : 0.384;
 
+namespace detail {
+/// What makes an insertion protocol (the region, the sizes, the fraction, the total, and
+/// `extra` for a protocol's own settings), as one number saved with its progress: progress
+/// saved under one configuration is refused, not resumed, under another.
+template <int D, class Region>
+std::uint64_t protocol_fingerprint(const Region& region, const SizeDistribution& sizes, double fraction,
+                                   std::uint64_t total, double extra) {
+  io::BinaryWriter w;
+  w.put<D>(region.bbox_lo());
+  w.put<D>(region.bbox_hi());
+  w.put(region.measure());
+  w.put(sizes.min_diameter());
+  w.put(sizes.max_diameter());
+  w.put(sizes.mean_diameter());
+  w.put(fraction);
+  w.put(total);
+  w.put(extra);
+  return io::fnv1a64(w.bytes().data(), w.bytes().size());
+}
+
+/// Reads a saved fingerprint and the count inserted so far, and refuses what cannot be
+/// this configuration's progress.
+inline void check_progress(io::BinaryReader& r, std::uint64_t fingerprint, std::uint64_t inserted,
+                           std::uint64_t total) {
+  require(r.get<std::uint64_t>() == fingerprint, "'", r.path(),
+          "' was saved with another insertion configuration (region, sizes, fraction, total or velocity differ): "
+          "resume a pour with the configuration it was saved with");
+  require(inserted <= total, "'", r.path(), "' is inconsistent: ", inserted, " grains inserted of a total of ", total);
+}
+}  // namespace detail
+
 template <int D, class Region>
 class BatchInserter {
  public:
@@ -156,6 +187,7 @@ class BatchInserter {
     w.put(pending_radius_);
     w.put(short_batches_);
     w.put(lowest_short_fraction_);
+    w.put(fingerprint());
   }
   void load(io::BinaryReader& r) {
     inserted_ = r.get<std::uint64_t>();
@@ -165,9 +197,16 @@ class BatchInserter {
     pending_radius_ = r.get<double>();
     short_batches_ = r.get<std::uint64_t>();
     lowest_short_fraction_ = r.get<double>();
+    detail::check_progress(r, fingerprint(), inserted_, c_.total);
+    require(batches_ <= inserted_ + 1 && std::isfinite(pending_radius_) && pending_radius_ >= 0, "'", r.path(),
+            "' is inconsistent: implausible batch progress");
   }
 
  private:
+  std::uint64_t fingerprint() const {
+    return detail::protocol_fingerprint<D>(c_.region, c_.sizes, c_.fraction, c_.total,
+                                           c_.velocity.squaredNorm() + c_.accept_short_batch);
+  }
   // Every lattice point (spacing r/4, or coarser so that at most ~4e6 are looked at) where a
   // sphere of radius r fits in the region without overlap; one of them at random.
   bool scan_for_free(Rng& rng, double r, const Vec<D>& lo, const Vec<D>& hi, Vec<D>& x) {
