@@ -44,7 +44,7 @@ Simulation<2> two_grains() {
   Simulation<2> sim(HookeHistory(p), 5e-6);
   sim.add_wall(PlaneWall<2>::floor(0.0, p));
   sim.add_particle(Vec2(0, 0.005), 0.005);
-  sim.add_particle(Vec2(0.001, 0.0149), 0.005);
+  sim.add_particle(Vec2(0.001, 0.0151), 0.005);  // 0.15 mm above the first: a listed pair
   sim.run(200);
   REQUIRE(sim.pair_list_size() == 1);
   return sim;
