@@ -417,7 +417,7 @@ void run_pile_case(const PileCase& pc, const Knobs& k) {
         deposition::PileConfig c = pc.scene;
         c.seed = s;
         Realized<analysis::PileEnsemble<D>> one{analysis::PileEnsemble<D>(ec), PourTotals{}};
-        auto run = [&](auto dep) {
+        auto run = [&](auto& dep) {
           one.totals.add(deposition::pour_and_settle(dep.sim, dep.inserter));
           const auto net = dep.sim.network();
           one.ensemble.add(net);
@@ -427,8 +427,13 @@ void run_pile_case(const PileCase& pc, const Knobs& k) {
             have_first = true;
           }
         };
-        if constexpr (D == 2) run(deposition::make_pile_2d(c));
-        else run(deposition::make_pile_3d(c));
+        if constexpr (D == 2) {
+          auto dep = deposition::make_pile_2d(c);
+          run(dep);
+        } else {
+          auto dep = deposition::make_pile_3d(c);
+          run(dep);
+        }
         return one;
       },
       analysis::PileEnsemble<D>(ec), ensemble_options(k, "piles poured"), k.force);
