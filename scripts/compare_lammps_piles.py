@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Pile for pile against LAMMPS (issue 16, part 2).
 
 Pours an ensemble of 2D piles with each code under the same protocol (different
@@ -7,6 +7,7 @@ file, and compares the ensembles with standard errors.
 
   scripts/compare_lammps_piles.py run     --protocol a --seeds 1-8 [--stop-at 07:25]
   scripts/compare_lammps_piles.py compare --protocol a [--markdown]
+  scripts/compare_lammps_piles.py plot    --protocol a    (docs/figures/lammps_compare_a.png)
 
 run: for each seed, LAMMPS (benchmarks/lammps/in.pile2d_pour_<protocol>, fix pour seed
 100000 + S) then grainline (build/examples/pile_2d --source <protocol> --particles N
@@ -285,9 +286,14 @@ def lammps_extra(d):
     step, t, nflow, ins, ke = m.groups()
     loops = [float(x) for x in re.findall(r"Loop time of (\S+) on", log)]
     short = log.count("Less insertions than requested")
+    pour_end = float("nan")   # first thermo line (every 20 000 steps) with all inserted
+    for row in re.findall(r"^\s*(\d+)\s+(\S+)\s+\d+\s+\d+\s+(\S+)\s+\S+\s+\S+\s*$", log, re.M):
+        if float(row[2]) >= float(ins):
+            pour_end = float(row[1])
+            break
     ex = [("poured_lost", "", int(float(ins)) - int(nflow)), ("sim_time_s", "", float(t)),
           ("ke_per_grain_J", "", float(ke)), ("steps", "", int(step)),
-          ("short_batches", "", short), ("loop_s", "", sum(loops))]
+          ("short_batches", "", short), ("pour_end_s", "", pour_end), ("loop_s", "", sum(loops))]
     return ex, float(ke) < 1e-12
 
 
@@ -299,7 +305,9 @@ def ours_extra(d):
                 m[row[0]] = row[1]
     ex = [("poured_lost", "", int(float(m["left_domain"]))), ("sim_time_s", "", float(m["simulated_s"])),
           ("ke_per_grain_J", "", float(m["ke_per_particle_J"])), ("steps", "", int(float(m["steps"]))),
-          ("cpu_s", "", float(m["cpu_s"]))]
+          ("cpu_s", "", float(m["cpu_s"])), ("pour_end_s", "", float(m["pour_end_s"]))]
+    out = open(os.path.join(d, "stdout.txt")).read() if os.path.exists(os.path.join(d, "stdout.txt")) else ""
+    ex.append(("short_batches", "", len(re.findall(r"fix pour: batch \d+ placed", out))))
     names = {"H_P": "H_P_over_dp", "R_P": "R_P_over_dp", "phi_r": "angle_of_repose_deg",
              "core_packing": "core_packing", "coordination": "coordination"}
     for k, name in names.items():
@@ -360,12 +368,16 @@ def run(args):
                 with open(os.path.join(raw, "wall_s.txt"), "w") as f:
                     f.write("%.1f\n" % (time.time() - t0))
                 open(done, "w").close()
-            if code == "lammps":
-                extra, rest = lammps_extra(raw)
-                pk = read_lammps(raw)
-            else:
-                extra, rest = ours_extra(raw)
-                pk = read_ours(raw)
+            try:
+                if code == "lammps":
+                    extra, rest = lammps_extra(raw)
+                    pk = read_lammps(raw)
+                else:
+                    extra, rest = ours_extra(raw)
+                    pk = read_ours(raw)
+            except Exception as e:  # keep the ensemble going; the raw output stays for a rerun
+                print("  cannot summarise %s: %r" % (raw, e), flush=True)
+                continue
             wall = float(open(os.path.join(raw, "wall_s.txt")).read()) if os.path.exists(
                 os.path.join(raw, "wall_s.txt")) else float("nan")
             extra = [e for e in extra if e[0] != "poured_lost"] + [e for e in extra if e[0] == "poured_lost"]
@@ -457,7 +469,8 @@ def compare(args):
                 dmax[k] = max(dmax.get(k, 0.0), abs(sc[k] - sc["metricscsv_" + k]))
     ex = {}
     for code, piles in (("lammps", L), ("ours", O)):
-        for k in ("wall_s", "sim_time_s", "steps", "short_batches", "cpu_s", "loop_s", "at_rest"):
+        for k in ("wall_s", "sim_time_s", "pour_end_s", "steps", "short_batches", "cpu_s", "loop_s", "at_rest",
+                  "ke_per_grain_J"):
             ex[(code, k)] = mse([sc.get(k, float("nan")) for _, sc, _ in piles])
     if args.markdown:
         print("| quantity | LAMMPS (n=%d) | grainline (n=%d) | grainline − LAMMPS | in combined SE | verdict |" % (len(L), len(O)))
@@ -475,6 +488,48 @@ def compare(args):
             print("run %-6s %-14s %.4g ± %.2g (n=%d)" % (code, k, m, s, n))
 
 
+def plot(args):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    sumdir = os.path.join(ROOT, "docs", "data", "lammps-compare", args.protocol)
+    ens = {"LAMMPS fix pour": load(sumdir, "lammps"), "grainline fix-pour inserter": load(sumdir, "ours")}
+    fig, ax = plt.subplots(1, 3, figsize=(15, 4.2))
+    xs = np.arange(0, XMAX + 1)
+    for (label, piles), col in zip(ens.items(), ("C0", "C3")):
+        if not piles:
+            continue
+        for a, name in zip(ax[:2], ("base_stress", "rw_exact")):
+            # symmetrised per pile, then mean and SE over piles
+            per = np.array([[np.nanmean([prof[name].get(float(x), np.nan), prof[name].get(float(-x), np.nan)])
+                             for x in xs] for _, _, prof in piles])
+            m = np.nanmean(per, axis=0)
+            se = np.nanstd(per, axis=0, ddof=1) / np.sqrt(len(per)) if len(per) > 1 else 0 * m
+            a.plot(xs, m, color=col, label="%s (n=%d)" % (label, len(per)))
+            a.fill_between(xs, m - 2 * se, m + 2 * se, color=col, alpha=0.25, lw=0)
+        h = np.array([[prof["angle_hist"][float(lo)] for lo in ANGLE_BINS[:-1]] for _, _, prof in piles])
+        m = h.mean(axis=0)
+        se = h.std(axis=0, ddof=1) / np.sqrt(len(h)) if len(h) > 1 else 0 * m
+        ax[2].errorbar(ANGLE_BINS[:-1] + 7.5 + (-1 if col == "C0" else 1), m, yerr=2 * se, fmt="o", color=col,
+                       label="%s (n=%d)" % (label, len(h)))
+    ax[0].set_title("DEM base stress, 7-sphere window (mean, band ±2 SE)")
+    ax[1].set_title("exact random walk on each code's network")
+    for a in ax[:2]:
+        a.set_xlabel("|x| / d_p")
+        a.set_ylabel("σ d_p / T_W")
+        a.set_xlim(0, 90)
+    ax[2].set_title("contact angles (grain–grain), ±2 SE")
+    ax[2].set_xlabel("angle of n from horizontal (deg)")
+    ax[2].set_ylabel("fraction of contacts per 15° bin")
+    for a in ax:
+        a.legend(fontsize=8)
+    fig.suptitle("2D pile, protocol (%s), 2 000 grains: LAMMPS vs grainline" % args.protocol)
+    fig.tight_layout()
+    out = args.out or os.path.join(ROOT, "docs", "figures", "lammps_compare_%s.png" % args.protocol)
+    fig.savefig(out, dpi=110)
+    print("wrote", out)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -488,8 +543,11 @@ def main():
     c = sub.add_parser("compare")
     c.add_argument("--protocol", default="a")
     c.add_argument("--markdown", action="store_true")
+    q = sub.add_parser("plot")
+    q.add_argument("--protocol", default="a")
+    q.add_argument("--out", default="")
     a = ap.parse_args()
-    run(a) if a.cmd == "run" else compare(a)
+    {"run": run, "compare": compare, "plot": plot}[a.cmd](a)
 
 
 if __name__ == "__main__":
