@@ -472,6 +472,30 @@ def compare(args):
         for k in ("wall_s", "sim_time_s", "pour_end_s", "steps", "short_batches", "cpu_s", "loop_s", "at_rest",
                   "ke_per_grain_J"):
             ex[(code, k)] = mse([sc.get(k, float("nan")) for _, sc, _ in piles])
+    if args.write_doc:
+        md = ["| quantity | LAMMPS (n=%d) | grainline (n=%d) | grainline − LAMMPS | in combined SE | verdict |" % (len(L), len(O)),
+              "|---|---|---|---|---|---|"]
+        for k, ml, sl, nl, mo, so, no, dd, z, v in rows:
+            md.append("| %s | %.4g ± %.2g | %.4g ± %.2g | %+.3g | %+.1f | %s |" % (k, ml, sl, mo, so, dd, z, v))
+        md.append("")
+        md.append("Reimplemented metrics against `pile_2d`'s metrics.csv, largest |difference| over the grainline piles: " +
+                  ", ".join("%s %.2g" % kv for kv in dmax.items()) + ".")
+        md.append("")
+        md.append("| run figure | LAMMPS | grainline |")
+        md.append("|---|---|---|")
+        for k in ("wall_s", "cpu_s", "loop_s", "sim_time_s", "pour_end_s", "steps", "short_batches", "ke_per_grain_J", "at_rest"):
+            cells = []
+            for code in ("lammps", "ours"):
+                m, sd, n = ex[(code, k)]
+                cells.append("%.4g ± %.2g (n=%d)" % (m, sd, n) if n else "—")
+            md.append("| %s | %s | %s |" % (k, cells[0], cells[1]))
+        doc = os.path.join(ROOT, "docs", "deposition.md")
+        text = open(doc).read()
+        b, e = "<!-- compare-%s:begin -->" % args.protocol, "<!-- compare-%s:end -->" % args.protocol
+        i, j = text.index(b) + len(b), text.index(e)
+        text = text[:i] + "\n" + "\n".join(md) + "\n" + text[j:]
+        open(doc, "w").write(text)
+        print("table written into", doc)
     if args.markdown:
         print("| quantity | LAMMPS (n=%d) | grainline (n=%d) | grainline − LAMMPS | in combined SE | verdict |" % (len(L), len(O)))
         print("|---|---|---|---|---|---|")
@@ -543,6 +567,8 @@ def main():
     c = sub.add_parser("compare")
     c.add_argument("--protocol", default="a")
     c.add_argument("--markdown", action="store_true")
+    c.add_argument("--write-doc", action="store_true",
+                   help="replace the table between <!-- compare-P:begin/end --> in docs/deposition.md")
     q = sub.add_parser("plot")
     q.add_argument("--protocol", default="a")
     q.add_argument("--out", default="")
