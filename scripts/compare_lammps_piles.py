@@ -67,7 +67,7 @@ ANGLE_BINS = np.arange(0, 91, 15)
 
 SCALARS = ["H_P", "R_P", "phi_r", "core_packing", "coordination", "coordination_nr",
            "fabric_a", "fabric_vert", "base_load_over_TW", "rw_stranded_over_TW",
-           "resting", "poured_lost"]
+           "resting", "poured_lost", "batch_first", "batch_mean", "pour_end_s"]
 
 
 # ------------------------------------------------------------------ reading packings
@@ -280,7 +280,10 @@ def write_summary(path, rows):
 
 
 # ------------------------------------------------------------------ running piles
-def lammps_extra(d):
+REGION_HEIGHT = {"a": 50 * D, "b": 10 * D, "rained": 10 * D}   # m, make_pile_2d's regions
+
+
+def lammps_extra(d, region_height):
     log = open(os.path.join(d, "log.lammps")).read()
     m = re.search(r"REST step=(\d+) time=(\S+) nflow=(\d+) inserted=(\S+) ke_per_grain=(\S+)", log)
     step, t, nflow, ins, ke = m.groups()
@@ -291,9 +294,22 @@ def lammps_extra(d):
         if float(row[2]) >= float(ins):
             pour_end = float(row[1])
             break
+    # grains per batch: thermo (every 20 000 steps) is finer than the period nfreq, so
+    # the last "inserted" value before each insertion step counts the batches so far
+    m2 = re.search(r"^PARAM .*dt=(\S+)", log, re.M)
+    nfreq = round((2 * region_height / G) ** 0.5 / float(m2.group(1)))   # fall through the region from rest
+    last = {}
+    for row in re.findall(r"^\s*(\d+)\s+\S+\s+\d+\s+\d+\s+(\S+)\s+\S+\s+\S+\s*$", log, re.M):
+        last[int(row[0]) // nfreq] = float(row[1])
+    batches, prev = [], 0.0
+    for k in sorted(last):
+        if last[k] > prev:
+            batches.append(last[k] - prev)
+        prev = last[k]
     ex = [("poured_lost", "", int(float(ins)) - int(nflow)), ("sim_time_s", "", float(t)),
           ("ke_per_grain_J", "", float(ke)), ("steps", "", int(step)),
           ("short_batches", "", short), ("pour_end_s", "", pour_end), ("loop_s", "", sum(loops))]
+    ex += batch_rows(batches)
     return ex, float(ke) < 1e-12
 
 
@@ -307,13 +323,31 @@ def ours_extra(d):
           ("ke_per_grain_J", "", float(m["ke_per_particle_J"])), ("steps", "", int(float(m["steps"]))),
           ("cpu_s", "", float(m["cpu_s"])), ("pour_end_s", "", float(m["pour_end_s"]))]
     out = open(os.path.join(d, "stdout.txt")).read() if os.path.exists(os.path.join(d, "stdout.txt")) else ""
-    ex.append(("short_batches", "", len(re.findall(r"fix pour: batch \d+ placed", out))))
+    short = {int(k): int(n) for k, n in re.findall(r"fix pour: batch (\d+) placed (\d+) of (?:\d+)", out)}
+    nper = re.search(r"placed \d+ of (\d+)", out)
+    nper = int(nper.group(1)) if nper else 0
+    ex.append(("short_batches", "", len(short)))
+    batches, tot, k = [], 0, 1
+    while nper and tot < int(float(m["poured"])):
+        n = min(short.get(k, nper), int(float(m["poured"])) - tot)
+        batches.append(n)
+        tot += n
+        k += 1
+    ex += batch_rows(batches)
     names = {"H_P": "H_P_over_dp", "R_P": "R_P_over_dp", "phi_r": "angle_of_repose_deg",
              "core_packing": "core_packing", "coordination": "coordination"}
     for k, name in names.items():
         if name in m:
             ex.append(("metricscsv_" + k, "", float(m[name])))
     return ex, m.get("stop_reason", "") == "settled"
+
+
+def batch_rows(batches):
+    """Grains placed per fix-pour batch (the last, partial one left out)."""
+    full = batches[:-1]
+    if not full:
+        return []
+    return [("batch_first", "", full[0]), ("batch_mean", "", float(np.mean(full))), ("batches", "", len(batches))]
 
 
 def parse_seeds(s):
@@ -370,7 +404,7 @@ def run(args):
                 open(done, "w").close()
             try:
                 if code == "lammps":
-                    extra, rest = lammps_extra(raw)
+                    extra, rest = lammps_extra(raw, REGION_HEIGHT[args.protocol])
                     pk = read_lammps(raw)
                 else:
                     extra, rest = ours_extra(raw)
@@ -454,7 +488,8 @@ def compare(args):
         mo, so, no = mse([sc.get(k, float("nan")) for _, sc, _ in O])
         cse = math.hypot(sl, so)
         z = (mo - ml) / cse if cse > 0 else float("nan")
-        if k in ("resting", "poured_lost", "base_load_over_TW", "rw_stranded_over_TW"):
+        if k in ("resting", "poured_lost", "base_load_over_TW", "rw_stranded_over_TW", "batch_first", "batch_mean",
+                 "pour_end_s"):
             verdict = "(info)"
         else:
             verdict = ("agree" if abs(z) <= 2 else "DISAGREE") if not math.isnan(z) else "n/a"
@@ -469,8 +504,8 @@ def compare(args):
                 dmax[k] = max(dmax.get(k, 0.0), abs(sc[k] - sc["metricscsv_" + k]))
     ex = {}
     for code, piles in (("lammps", L), ("ours", O)):
-        for k in ("wall_s", "sim_time_s", "pour_end_s", "steps", "short_batches", "cpu_s", "loop_s", "at_rest",
-                  "ke_per_grain_J"):
+        for k in ("wall_s", "sim_time_s", "pour_end_s", "steps", "short_batches", "batches", "batch_first",
+                  "batch_mean", "cpu_s", "loop_s", "at_rest", "ke_per_grain_J"):
             ex[(code, k)] = mse([sc.get(k, float("nan")) for _, sc, _ in piles])
     if args.write_doc:
         md = ["| quantity | LAMMPS (n=%d) | grainline (n=%d) | grainline − LAMMPS | in combined SE | verdict |" % (len(L), len(O)),
@@ -483,7 +518,8 @@ def compare(args):
         md.append("")
         md.append("| run figure | LAMMPS | grainline |")
         md.append("|---|---|---|")
-        for k in ("wall_s", "cpu_s", "loop_s", "sim_time_s", "pour_end_s", "steps", "short_batches", "ke_per_grain_J", "at_rest"):
+        for k in ("wall_s", "cpu_s", "loop_s", "sim_time_s", "pour_end_s", "steps", "batches", "short_batches",
+                  "batch_first", "batch_mean", "ke_per_grain_J", "at_rest"):
             cells = []
             for code in ("lammps", "ours"):
                 m, sd, n = ex[(code, k)]
