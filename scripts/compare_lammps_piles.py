@@ -511,7 +511,7 @@ def compare(args):
         md = ["| quantity | LAMMPS (n=%d) | grainline (n=%d) | grainline − LAMMPS | in combined SE | verdict |" % (len(L), len(O)),
               "|---|---|---|---|---|---|"]
         for k, ml, sl, nl, mo, so, no, dd, z, v in rows:
-            md.append("| %s | %.4g ± %.2g | %.4g ± %.2g | %+.3g | %+.1f | %s |" % (k, ml, sl, mo, so, dd, z, v))
+            md.append("| %s | %.4g ± %.2g | %.4g ± %.2g | %+.3g | %+.2f | %s |" % (k, ml, sl, mo, so, dd, z, v))
         md.append("")
         md.append("Reimplemented metrics against `pile_2d`'s metrics.csv, largest |difference| over the grainline piles: " +
                   ", ".join("%s %.2g" % kv for kv in dmax.items()) + ".")
