@@ -81,8 +81,8 @@ TEST_CASE("pour checkpoint: progress saved under another configuration is refuse
     c.particles = 50;
     c.inserter = kind;
     auto a = make_pile_2d(c);
-    a.sim.run(100);
     a.inserter.maybe_insert(a.sim);
+    a.sim.run(100);  // (saved after a step: the inserted grains have their rows in the pair list)
     const auto path = (std::filesystem::temp_directory_path() / "grainline_pour_config.bin").string();
     save_pour_checkpoint(path, a.sim, a.inserter);
     c.particles = 60;

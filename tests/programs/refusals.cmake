@@ -127,10 +127,12 @@ grainline_refusal(study_stiffness needs_value 1 "--out needs a value" --out)
 
 # A run whose grains mostly left is a failure, not "settled" (LAMMPS stops on lost atoms):
 # status 1, a message with the counts, no outputs (the folder made at the start stays empty).
-# k_n = 1e-3 N/m: the 20 grains fall through the base in 10 steps.
+# k_n = 1e-3 N/m: the 20 grains fall through the base in 10 steps. (With the batch
+# inserter: fix pour's grains come in at their fall speed and overlap one another by more
+# than half a radius at this k_n, which the stability guard stops first, also status 1.)
 set(empty_out_ok ON)
 grainline_refusal(pile_2d grains_lost 1 "pile_2d: error: 20 of 20 poured grains left the domain and 0 rest"
-                  --particles 20 --kn 1e-3 --progress 0 --out @OUT@)
+                  --particles 20 --kn 1e-3 --inserter batch --progress 0 --out @OUT@)
 # (The silo's rule is a doctest, programs/test_program_args: k_n = 1e-3 there trips the
 # stability guard on the rough walls first, also status 1.)
 unset(empty_out_ok)
