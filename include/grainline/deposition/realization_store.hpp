@@ -160,29 +160,29 @@ std::vector<std::pair<std::size_t, A>> run_share(std::size_t count, F&& f, const
                                                  const RealizationStore* store, const EnsembleOptions& opt,
                                                  Share share = {}, ShareCounts* counts = nullptr) {
   require(share.ranks > 0 && share.rank < share.ranks, "run_share: rank ", share.rank, " of ", share.ranks);
-  std::vector<std::size_t> todo, present;
+  std::vector<std::size_t> to_pour, present;
   for (std::size_t k = 0; k < count; ++k) {
     if (!share.owns(k)) continue;
-    (store && store->has(k) ? present : todo).push_back(k);
+    (store && store->has(k) ? present : to_pour).push_back(k);
   }
-  // run_ensemble seeds by its own index j; realization todo[j] takes the seed of its own
+  // run_ensemble seeds by its own index j; realization to_pour[j] takes the seed of its own
   // index, so a realization's bits do not depend on which others are still missing.
   auto poured = run_ensemble(
-      todo.size(),
+      to_pour.size(),
       [&](std::size_t j, std::uint64_t) {
-        const std::size_t k = todo[j];
+        const std::size_t k = to_pour[j];
         A a = f(k, realization_seed(opt.seed, k));
         if (store) store->save(k, a);
         return a;
       },
       opt);
-  if (counts) *counts = {todo.size(), present.size()};
+  if (counts) *counts = {to_pour.size(), present.size()};
   std::vector<std::pair<std::size_t, A>> out;
-  out.reserve(todo.size() + present.size());
+  out.reserve(to_pour.size() + present.size());
   std::size_t i = 0, j = 0;
-  while (i < todo.size() || j < present.size()) {
-    if (j == present.size() || (i < todo.size() && todo[i] < present[j])) {
-      out.emplace_back(todo[i], std::move(poured[i]));
+  while (i < to_pour.size() || j < present.size()) {
+    if (j == present.size() || (i < to_pour.size() && to_pour[i] < present[j])) {
+      out.emplace_back(to_pour[i], std::move(poured[i]));
       ++i;
     } else {
       out.emplace_back(present[j], store->load(present[j], empty));
