@@ -182,70 +182,98 @@ class PairForceLoop {
     if (b < nc) evaluate_batch<T, W, Periodic, Ledger, Sleep, false>(cx, arrays, law, dt, frac, b, nc - b);
   }
 
+  // What a batch hands back to the particles: the force on i, the torques r_i n x F_t and
+  // r_j n x F_t (subtracted from both), and n x F_t (what a frozen contact keeps).
+  template <class T>
+  struct BatchResults {
+    static constexpr int S = contact::LaneContact<T, D>::spin_dim;
+    T force[D], torque_i[S], torque_j[S], n_cross_ft[S];
+  };
+
   // Contacts b .. b+count-1 of slots_ in the lanes of T (count <= W; missing lanes read
   // the padding copies of the last contact and are not written back).
   template <class T, int W, bool Periodic, bool Ledger, bool Sleep, bool Full>
   GRAINLINE_INLINE void evaluate_batch(PairPass<D, Law>& cx, const BatchArrays<D, Law>& arrays, const Law& law,
                                        double dt, double frac, std::size_t b, std::size_t count_) {
     const std::size_t count = Full ? W : count_;
-    constexpr int S = contact::LaneContact<T, D>::spin_dim;
-    const std::uint32_t* __restrict slots = arrays.slots;
-    const std::uint32_t* __restrict owner = arrays.owner;
-    const std::uint32_t* __restrict partner = arrays.partner;
-    State* __restrict state = arrays.history;
     BatchGeometry<T, D> g;
     contact::LaneContact<T, D> c;
     if constexpr (k_whole_records<D, Law, T, W>) gather4<D, Law, Periodic>(arrays, b, cx.shifts, g, c);
     else gather_elementwise<D, Law, T, W, Periodic>(arrays, b, cx.shifts, g, c);
+    normal_and_overlap(g, c);
+    [[maybe_unused]] double u_before = 0;
+    if constexpr (Ledger) u_before = law.template tangential_spring_energy<D>(c);
+    law.template kernel<T, D>(c, dt);
+    BatchResults<T> res;
+    forces_and_torques(c, g.ri, g.rj, res);
+    const T rmin = lanes::min(g.ri, g.rj);
+    // The overlap guard looks at single contacts only when some lane is past the limit.
+    const bool deep = lanes::any(c.overlap > T(frac) * rmin);
+    if constexpr (k_whole_records<D, Law, T, W> && !Sleep) {
+      scatter4<D, Law, Full>(arrays, b, count, res.force, res.torque_i, res.torque_j, c.xi, c.overlap, rmin, deep,
+                             frac, [&](double ratio, std::uint32_t i, std::uint32_t j) { cx.overlap.note(ratio, i, j); });
+      return;
+    }
+    write_back_elementwise<T, W, Sleep>(cx, arrays, b, count, c, res, rmin, deep, frac);
+    if constexpr (Ledger) law.template book_dissipation<D>(c, u_before, dt, cx.ledger);
+  }
+
+  // The unit normal (from j to i) and the overlap r_i + r_j - |x_i - x_j| of every lane.
+  template <class T>
+  GRAINLINE_INLINE static void normal_and_overlap(const BatchGeometry<T, D>& g, contact::LaneContact<T, D>& c) {
     T rsq = T(0.0);
     for (int a = 0; a < D; ++a) rsq += g.dx[a] * g.dx[a];
     const T r = lanes::sqrt(rsq);
     const T rinv = T(1.0) / r;
     for (int a = 0; a < D; ++a) c.n[a] = g.dx[a] * rinv;
-    const T ri = g.ri, rj = g.rj;
-    c.overlap = (ri + rj) - r;
-    [[maybe_unused]] double u_before = 0;
-    if constexpr (Ledger) u_before = law.template tangential_spring_energy<D>(c);
-    law.template kernel<T, D>(c, dt);
-    // Results: the force on i, the torques r_i n x F_t and r_j n x F_t (subtracted from
-    // both), the new history.
-    T ft_n[S], fo_l[D], ti_l[S], tj_l[S];
-    if constexpr (D == 2) ft_n[0] = c.n[0] * c.ft[1] - c.n[1] * c.ft[0];
+    c.overlap = (g.ri + g.rj) - r;
+  }
+
+  // The kernel's normal and tangential forces turned into the force on i and the torques.
+  template <class T>
+  GRAINLINE_INLINE static void forces_and_torques(const contact::LaneContact<T, D>& c, const T& ri, const T& rj,
+                                                  BatchResults<T>& out) {
+    constexpr int S = BatchResults<T>::S;
+    if constexpr (D == 2) out.n_cross_ft[0] = c.n[0] * c.ft[1] - c.n[1] * c.ft[0];
     else {
-      ft_n[0] = c.n[1] * c.ft[2] - c.n[2] * c.ft[1];
-      ft_n[1] = c.n[2] * c.ft[0] - c.n[0] * c.ft[2];
-      ft_n[2] = c.n[0] * c.ft[1] - c.n[1] * c.ft[0];
+      out.n_cross_ft[0] = c.n[1] * c.ft[2] - c.n[2] * c.ft[1];
+      out.n_cross_ft[1] = c.n[2] * c.ft[0] - c.n[0] * c.ft[2];
+      out.n_cross_ft[2] = c.n[0] * c.ft[1] - c.n[1] * c.ft[0];
     }
-    for (int a = 0; a < D; ++a) fo_l[a] = c.fn * c.n[a] + c.ft[a];
+    for (int a = 0; a < D; ++a) out.force[a] = c.fn * c.n[a] + c.ft[a];
     if constexpr (Law::frictional)
       for (int a = 0; a < S; ++a) {
-        ti_l[a] = ri * ft_n[a];
-        tj_l[a] = rj * ft_n[a];
+        out.torque_i[a] = ri * out.n_cross_ft[a];
+        out.torque_j[a] = rj * out.n_cross_ft[a];
       }
-    const T rmin = lanes::min(ri, rj);
-    // The overlap guard looks at single contacts only when some lane is past the limit.
-    const bool deep = lanes::any(c.overlap > T(frac) * rmin);
-    if constexpr (k_whole_records<D, Law, T, W> && !Sleep) {
-      scatter4<D, Law, Full>(arrays, b, count, fo_l, ti_l, tj_l, c.xi, c.overlap, rmin, deep, frac,
-                             [&](double ratio, std::uint32_t i, std::uint32_t j) { cx.overlap.note(ratio, i, j); });
-      return;
-    }
-    // Element by element: through staging arrays to each contact.
+  }
+
+  // Element by element: the batch's results through staging arrays to each contact, in
+  // lane order (forces, torques, history; a frozen contact's force when sleep is on).
+  template <class T, int W, bool Sleep>
+  GRAINLINE_INLINE void write_back_elementwise(PairPass<D, Law>& cx, const BatchArrays<D, Law>& arrays, std::size_t b,
+                                               std::size_t count, const contact::LaneContact<T, D>& c,
+                                               const BatchResults<T>& res, const T& rmin, bool deep, double frac) {
+    constexpr int S = BatchResults<T>::S;
+    const std::uint32_t* __restrict slots = arrays.slots;
+    const std::uint32_t* __restrict owner = arrays.owner;
+    const std::uint32_t* __restrict partner = arrays.partner;
+    State* __restrict state = arrays.history;
     alignas(64) double fo[D][W], ti[S][W], tj[S][W], xo[D][W], ov[W], rm[W];
     auto store = [](const T& v, double* p) {
       if constexpr (std::is_same_v<T, double>) *p = v;
       else v.copy_to(p, lanes::stdx::vector_aligned);
     };
     for (int a = 0; a < D; ++a) {
-      store(fo_l[a], fo[a]);
+      store(res.force[a], fo[a]);
       store(c.xi[a], xo[a]);
     }
     [[maybe_unused]] alignas(64) double tn[S][W];
     if constexpr (Law::frictional)
       for (int a = 0; a < S; ++a) {
-        store(ti_l[a], ti[a]);
-        store(tj_l[a], tj[a]);
-        if constexpr (Sleep) store(ft_n[a], tn[a]);
+        store(res.torque_i[a], ti[a]);
+        store(res.torque_j[a], tj[a]);
+        if constexpr (Sleep) store(res.n_cross_ft[a], tn[a]);
       }
     store(c.overlap, ov);
     store(rmin, rm);
@@ -283,7 +311,6 @@ class PairForceLoop {
         for (int a = 0; a < D; ++a) state[sl.q][a] = xo[a][l];
       if (deep && ov[l] > frac * rm[l]) cx.overlap.note(ov[l] / rm[l], sl.i, sl.j);
     }
-    if constexpr (Ledger) law.template book_dissipation<D>(c, u_before, dt, cx.ledger);
   }
 
   static ContactSlot pair_at(const ContactStore<D, Law>& store, std::uint32_t q) {
