@@ -33,17 +33,13 @@ class CellList {
   /// Fills `out` with all pairs i < j within r_i + r_j + skin, except fixed-fixed pairs;
   /// with `cl`, also the clearances (domains without periodic axes only: see bounded()).
   void build(const SearchInput<D>& in, PairRows& out, Clearances* cl = nullptr) {
+    const auto started = start_build(in, out);
+    if (!started) return;
+    const double reach = *started;
     const auto& x = *in.x;
-    const auto& rad = *in.radius;
     const auto& dom = *in.domain;
     const std::size_t n = x.size();
     const bool periodic = dom.any_periodic();
-    out.clear(n);
-    if (n == 0) return;
-
-    const double rmax = *std::max_element(rad.begin(), rad.end());
-    const double reach = 2 * rmax + in.skin;
-    require_periodic_room(dom, reach);
     setup_grid(x, dom, reach, n);
     bounded_ = false;
     if (!periodic) {

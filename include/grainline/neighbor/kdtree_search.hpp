@@ -19,16 +19,13 @@ class KdTreeSearch {
   static constexpr const char* name = "kd-tree";
 
   void build(const SearchInput<D>& in, PairRows& out) {
+    const auto started = start_build(in, out);
+    if (!started) return;
+    const double reach = *started;
     const auto& x = *in.x;
-    const auto& rad = *in.radius;
     const auto& dom = *in.domain;
     const std::size_t n = x.size();
     const bool periodic = dom.any_periodic();
-    out.clear(n);
-    if (n == 0) return;
-    const double rmax = *std::max_element(rad.begin(), rad.end());
-    const double reach = 2 * rmax + in.skin;
-    require_periodic_room(dom, reach);
     KdTree<D> tree(x);
     const ImageShifts<D> shifts(dom);
 

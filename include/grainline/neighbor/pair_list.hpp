@@ -2,9 +2,11 @@
 // Candidate contact pairs within the interaction range plus a skin, as rows (CSR): row i
 // lists partners j > i in increasing order. The same sorted rows come out of every search
 // method, so the simulation does not depend on which search built them.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "grainline/boundary/domain.hpp"
@@ -95,6 +97,18 @@ inline void require_periodic_room(const Domain<D>& dom, double reach) {
     if (dom.periodic(k))
       require(std::floor(dom.length(k) / reach) >= 3, "periodic axis ", k, " is ", dom.length(k),
               " m long: it must be at least 3 interaction ranges (3 x (2 r_max + skin) = ", 3 * reach, " m)");
+}
+
+/// The start every search shares: the rows cleared for the particles, and the reach
+/// 2 r_max + skin checked against the periodic axes. No value without particles.
+template <int D>
+inline std::optional<double> start_build(const SearchInput<D>& in, PairRows& out) {
+  const auto& rad = *in.radius;
+  out.clear(rad.size());
+  if (rad.empty()) return std::nullopt;
+  const double reach = 2 * *std::max_element(rad.begin(), rad.end()) + in.skin;
+  require_periodic_room(*in.domain, reach);
+  return reach;
 }
 
 namespace detail {
