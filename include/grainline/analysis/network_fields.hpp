@@ -55,6 +55,45 @@ struct NetworkFields {
   }
 };
 
+/// What PileEnsemble and SiloEnsemble hold alike: the four fields, the random walk's
+/// stranded weight and the realization count, with their accessors. Each adds its own
+/// profiles and archives these members under its own record names.
+template <class Coords>
+class NetworkFieldEnsemble {
+ public:
+  using VField = VectorField<Coords>;
+  using SField = ScalarField<Coords>;
+
+  std::size_t realizations() const { return realizations_; }
+  const VField& contact_field() const { return fields_.contact; }
+  const VField& force_field() const { return fields_.force; }
+  const VField& rw_field() const { return fields_.rw; }
+  const SField& layering_field() const { return fields_.layering; }
+  /// Mean fraction of the weight stranded on rattlers and dead ends (RW).
+  double stranded_fraction() const { return realizations_ ? stranded_ / realizations_ : 0; }
+
+ protected:
+  NetworkFieldEnsemble(const Grid<Coords::dim>& grid, const Coords& coords) : fields_(grid, coords) {}
+
+  /// One packing into the fields, its stranded weight and the count; returns its R vectors.
+  template <int D>
+  ParticleVectors<D> add_packing(const ContactNetwork<D>& net, const RandomWalkResult& walk) {
+    auto R = fields_.add(net, walk);
+    stranded_ += walk.source_weight > 0 ? walk.stranded_weight() / walk.source_weight : 0.0;
+    ++realizations_;
+    return R;
+  }
+  void merge_packings(const NetworkFieldEnsemble& o) {
+    fields_.merge(o.fields_);
+    stranded_ += o.stranded_;
+    realizations_ += o.realizations_;
+  }
+
+  NetworkFields<Coords> fields_;
+  double stranded_ = 0;
+  std::size_t realizations_ = 0;
+};
+
 /// The records every ensemble configuration shares, the grid of its NetworkFields:
 /// config.d_p, config.cell, config.half_width, config.height, config.base_top, in this
 /// order (PileEnsembleConfig, SiloEnsembleConfig; io/archive.hpp).

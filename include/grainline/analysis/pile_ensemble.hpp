@@ -45,22 +45,25 @@ struct PileEnsembleConfig {
 };
 
 template <int D>
-class PileEnsemble {
+class PileEnsemble : public NetworkFieldEnsemble<PileCoords<D>> {
+  using Base = NetworkFieldEnsemble<PileCoords<D>>;
+  using Base::fields_, Base::stranded_, Base::realizations_;
+
  public:
   using Coords = PileCoords<D>;
-  using VField = VectorField<Coords>;
-  using SField = ScalarField<Coords>;
+  using typename Base::SField;
+  using typename Base::VField;
 
   explicit PileEnsemble(const PileEnsembleConfig<D>& c)
-      : c_(c),
-        fields_(grid(c), coords()),
+      : Base(grid(c), coords()),
+        c_(c),
         orientation_(static_cast<std::size_t>(c.orientation_bins), 0.0) {}
 
   /// Adds one settled pile (the network must hold its contacts and forces).
   void add(const ContactNetwork<D>& net) {
     // Fields: R vectors three ways, layering order.
     const auto rw = random_walk_exact(net);
-    const auto R = fields_.add(net, rw);
+    const auto R = this->add_packing(net, rw);
 
     // Base stress, DEM and RW, with the pile axis at the origin.
     BaseStressOptions<D> bo;
@@ -84,7 +87,6 @@ class PileEnsemble {
     for (std::size_t k = 0; k < std::min(hp.height.size(), height_sum_.size()); ++k) height_sum_[k] += hp.height[k];
     const PileShape s = pile_shape(net, c_.base_top, c_.d_p);
     shapes_.push_back(s);
-    stranded_ += rw.stranded_weight() / rw.source_weight;
     for (std::size_t i = 0; i < net.size(); ++i) {
       if (net.role[i] != Role::bulk || R.counted[i] == 0) continue;
       const Vec<D>& x = net.position[i];
@@ -98,12 +100,11 @@ class PileEnsemble {
       const int b = std::clamp(static_cast<int>((a + 90) / 180 * c_.orientation_bins), 0, c_.orientation_bins - 1);
       orientation_[b] += 1;
     }
-    ++realizations_;
   }
 
   /// Another ensemble of the same configuration (another thread's share).
   void merge(const PileEnsemble& o) {
-    fields_.merge(o.fields_);
+    this->merge_packings(o);
     if (o.dem_) {
       if (!dem_) {
         dem_ = o.dem_;
@@ -121,16 +122,9 @@ class PileEnsemble {
         height_sum_[k] += o.height_sum_[k];
     }
     shapes_.insert(shapes_.end(), o.shapes_.begin(), o.shapes_.end());
-    stranded_ += o.stranded_;
     for (std::size_t b = 0; b < orientation_.size(); ++b) orientation_[b] += o.orientation_[b];
-    realizations_ += o.realizations_;
   }
 
-  std::size_t realizations() const { return realizations_; }
-  const VField& contact_field() const { return fields_.contact; }
-  const VField& force_field() const { return fields_.force; }
-  const VField& rw_field() const { return fields_.rw; }
-  const SField& layering_field() const { return fields_.layering; }
   /// The base stress profiles: there are none before the first realization is added.
   const EnsembleProfile& base_stress_dem() const {
     require(dem_.has_value(), "PileEnsemble: no realization added yet, so no base stress (DEM) profile");
@@ -141,8 +135,6 @@ class PileEnsemble {
     return *rwp_;
   }
   const std::vector<PileShape>& shapes() const { return shapes_; }
-  /// Mean fraction of the weight stranded on rattlers and dead ends (RW).
-  double stranded_fraction() const { return realizations_ ? stranded_ / realizations_ : 0; }
   /// Orientation histogram of R in the right half of the core, bins over [-90, 90] deg
   /// from the downward vertical (positive = outwards), normalised to a density.
   std::vector<double> orientation_density() const {
@@ -246,13 +238,10 @@ class PileEnsemble {
   }
 
   PileEnsembleConfig<D> c_;
-  NetworkFields<Coords> fields_;
   std::optional<EnsembleProfile> dem_, rwp_;
   std::vector<double> height_distance_, height_sum_;
   std::vector<PileShape> shapes_;
-  double stranded_ = 0;
   std::vector<double> orientation_;
-  std::size_t realizations_ = 0;
 };
 
 }  // namespace grainline::analysis

@@ -49,15 +49,18 @@ struct SiloDepthSummary {
 };
 
 template <int D>
-class SiloEnsemble {
+class SiloEnsemble : public NetworkFieldEnsemble<SiloCoords<D>> {
+  using Base = NetworkFieldEnsemble<SiloCoords<D>>;
+  using Base::fields_, Base::stranded_, Base::realizations_;
+
  public:
   using Coords = SiloCoords<D>;
-  using VField = VectorField<Coords>;
-  using SField = ScalarField<Coords>;
+  using typename Base::SField;
+  using typename Base::VField;
 
   explicit SiloEnsemble(const SiloEnsembleConfig& c)
-      : c_(c),
-        fields_(grid(c), Coords{}),
+      : Base(grid(c), Coords{}),
+        c_(c),
         fn_(depth_coords(c), false),
         fn_rw_(depth_coords(c), false),
         wall_dem_(depth_coords(c), false),
@@ -69,7 +72,7 @@ class SiloEnsemble {
   /// Adds one settled silo (the network must hold its contacts and forces).
   void add(const ContactNetwork<D>& net) {
     const auto rw = random_walk_exact(net);
-    fields_.add(net, rw);
+    this->add_packing(net, rw);
 
     SiloProfileOptions po;
     po.d_p = c_.d_p;
@@ -83,27 +86,18 @@ class SiloEnsemble {
     const double h = fill_height(net, c_.base_top, c_.d_p);
     fill_sum_ += h;
     fill_sq_ += h * h;
-    stranded_ += rw.source_weight > 0 ? rw.stranded_weight() / rw.source_weight : 0.0;
-    ++realizations_;
   }
 
   void merge(const SiloEnsemble& o) {
-    fields_.merge(o.fields_);
+    this->merge_packings(o);
     fn_.merge(o.fn_);
     fn_rw_.merge(o.fn_rw_);
     wall_dem_.merge(o.wall_dem_);
     wall_rw_.merge(o.wall_rw_);
     fill_sum_ += o.fill_sum_;
     fill_sq_ += o.fill_sq_;
-    stranded_ += o.stranded_;
-    realizations_ += o.realizations_;
   }
 
-  std::size_t realizations() const { return realizations_; }
-  const VField& contact_field() const { return fields_.contact; }
-  const VField& force_field() const { return fields_.force; }
-  const VField& rw_field() const { return fields_.rw; }
-  const SField& layering_field() const { return fields_.layering; }
   /// Mean normal force per contact over T_W against depth (DEM F_n, RW F^RW).
   const EnsembleProfile& mean_force_dem() const { return fn_; }
   const EnsembleProfile& mean_force_rw() const { return fn_rw_; }
@@ -116,7 +110,6 @@ class SiloEnsemble {
     const double n = static_cast<double>(realizations_), m = fill_sum_ / n;
     return std::sqrt(std::max(0.0, (fill_sq_ - n * m * m) / (n - 1)));
   }
-  double stranded_fraction() const { return realizations_ ? stranded_ / realizations_ : 0; }
   const SiloEnsembleConfig& config() const { return c_; }
 
   /// Saves or loads the whole ensemble (configuration included) through named records
@@ -184,10 +177,8 @@ class SiloEnsemble {
   }
 
   SiloEnsembleConfig c_;
-  NetworkFields<Coords> fields_;
   EnsembleProfile fn_, fn_rw_, wall_dem_, wall_rw_;
-  double fill_sum_ = 0, fill_sq_ = 0, stranded_ = 0;
-  std::size_t realizations_ = 0;
+  double fill_sum_ = 0, fill_sq_ = 0;
 };
 
 }  // namespace grainline::analysis
