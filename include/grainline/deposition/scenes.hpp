@@ -6,6 +6,7 @@
 //
 // Lengths are in units of d_p (the mean diameter, 1 cm by default) in the configs; all
 // geometry follows Supp. Note 2 with the readings of SPEC §5.
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -301,6 +302,56 @@ inline SiloConfig resolve_silo(SiloConfig c, int dim) {
 }
 }  // namespace detail
 
+namespace detail {
+/// What 2D and 3D silos share: the inner half extents (W_s/2, and L/2 in 3D), a rain
+/// region 100 d_p tall 10 d_p above the fill height and 1 d_p inside each wall, a domain
+/// 5 d_p beyond walls, base and region, and the smooth walls (two planes per lateral axis).
+template <int D>
+struct SiloFrame {
+  std::array<double, D - 1> half;  // inner half extents, d_p
+  double top;                      // top of the rain region, d_p
+  BoxRegion<D> region;
+  Domain<D> domain;
+
+  explicit SiloFrame(const SiloConfig& c) {
+    const double d = c.d;
+    half[0] = 0.5 * c.width;
+    if constexpr (D == 3) half[1] = 0.5 * c.depth;
+    const double bottom = c.fill_height + 10;
+    top = bottom + 100;
+    Vec<D> rlo, rhi, dlo, dhi;
+    for (int k = 0; k < D - 1; ++k) {
+      rlo[k] = -(half[k] - 1) * d;
+      rhi[k] = (half[k] - 1) * d;
+      dlo[k] = -(half[k] + 5) * d;
+      dhi[k] = (half[k] + 5) * d;
+    }
+    rlo[D - 1] = bottom * d;
+    rhi[D - 1] = top * d;
+    dlo[D - 1] = -5 * d;
+    dhi[D - 1] = (top + 5) * d;
+    region = BoxRegion<D>{rlo, rhi};
+    domain = Domain<D>::box(dlo, dhi);
+  }
+
+  template <class Sim>
+  void add_smooth_walls(Sim& sim, const SiloConfig& c) const {
+    const auto p = c.walls == SiloWalls::smooth_frictional ? c.contact : c.contact.frictionless();
+    for (int k = 0; k < D - 1; ++k) {
+      sim.add_wall(PlaneWall<D>::side(k, -half[k] * c.d, +1, p));
+      sim.add_wall(PlaneWall<D>::side(k, half[k] * c.d, -1, p));
+    }
+  }
+};
+
+template <int D, class Law>
+Deposit<D, BoxRegion<D>, Law> silo_deposit(const SiloConfig& c, const SiloFrame<D>& f) {
+  // Rained at 0.2 of the region's area in 2D, 0.1 of its volume in 3D.
+  return {make_sim<D, Law>(c, f.domain), make_inserter<D>(c, f.region, D == 2 ? 0.2 : 0.1), 0.5 * c.d, c.d,
+          std::string(D == 2 ? "2D" : "3D") + " silo, " + to_string(c.walls)};
+}
+}  // namespace detail
+
 /// A 2D silo: inner width W_s, rough base line, walls as configured; particles rained from
 /// an 18 x 100 d_p region (for W_s = 20; W_s - 2 wide in general) above the fill height.
 template <class Law = contact::HookeHistory>
@@ -308,24 +359,18 @@ Deposit<2, BoxRegion<2>, Law> make_silo_2d(SiloConfig c) {
   const double d = c.d;
   c = detail::resolve_silo(c, 2);
   detail::check_common(c);
-  const double W = c.width;
-  const double y0 = c.fill_height + 10;  // region bottom, d_p above the base
-  const BoxRegion<2> region{Vec2(-(0.5 * W - 1) * d, y0 * d), Vec2((0.5 * W - 1) * d, (y0 + 100) * d)};
-  const double top = y0 + 100;
-  const Domain<2> dom = Domain<2>::box(Vec2(-(0.5 * W + 5) * d, -5 * d), Vec2((0.5 * W + 5) * d, (top + 5) * d));
-  Deposit<2, BoxRegion<2>, Law> dep{detail::make_sim<2, Law>(c, dom), detail::make_inserter<2>(c, region, 0.2), 0.5 * d,
-                                    d, std::string("2D silo, ") + to_string(c.walls)};
+  const detail::SiloFrame<2> f(c);
+  auto dep = detail::silo_deposit<2, Law>(c, f);
   auto& sim = dep.sim;
+  const double W = c.width;
   const int nb = static_cast<int>(std::lround(W));
   for (const auto& x : base_line_2d(nb, d, 0.0)) sim.add_particle(x, 0.5 * d, Role::base);
   if (c.walls == SiloWalls::rough) {
-    const int nh = static_cast<int>(std::ceil(top)) + 1;
+    const int nh = static_cast<int>(std::ceil(f.top)) + 1;
     for (int k = 0; k < nh; ++k)
       for (double s : {-1.0, 1.0}) sim.add_particle(Vec2(s * 0.5 * (W + 1) * d, k * d), 0.5 * d, Role::wall);
   } else {
-    const auto p = c.walls == SiloWalls::smooth_frictional ? c.contact : c.contact.frictionless();
-    sim.add_wall(PlaneWall<2>::side(0, -0.5 * W * d, +1, p));
-    sim.add_wall(PlaneWall<2>::side(0, 0.5 * W * d, -1, p));
+    f.add_smooth_walls(sim, c);
   }
   return dep;
 }
@@ -336,16 +381,10 @@ Deposit<3, BoxRegion<3>, Law> make_silo_3d(SiloConfig c) {
   const double d = c.d;
   c = detail::resolve_silo(c, 3);
   detail::check_common(c);
-  const double W = c.width, L = c.depth;
-  const double z0 = c.fill_height + 10;
-  const BoxRegion<3> region{Vec3(-(0.5 * W - 1) * d, -(0.5 * L - 1) * d, z0 * d),
-                            Vec3((0.5 * W - 1) * d, (0.5 * L - 1) * d, (z0 + 100) * d)};
-  const double top = z0 + 100;
-  const Domain<3> dom = Domain<3>::box(Vec3(-(0.5 * W + 5) * d, -(0.5 * L + 5) * d, -5 * d),
-                                       Vec3((0.5 * W + 5) * d, (0.5 * L + 5) * d, (top + 5) * d));
-  Deposit<3, BoxRegion<3>, Law> dep{detail::make_sim<3, Law>(c, dom), detail::make_inserter<3>(c, region, 0.1), 0.5 * d,
-                                    d, std::string("3D silo, ") + to_string(c.walls)};
+  const detail::SiloFrame<3> f(c);
+  auto dep = detail::silo_deposit<3, Law>(c, f);
   auto& sim = dep.sim;
+  const double W = c.width, L = c.depth;
   for (const auto& x : triangular_lattice(Vec3(-0.5 * W * d + 0.5 * d, -0.5 * L * d + 0.5 * d, 0), Vec3::UnitX(),
                                           Vec3::UnitY(), (W - 1) * d, (L - 1) * d, d))
     sim.add_particle(x, 0.5 * d, Role::base);
@@ -354,18 +393,15 @@ Deposit<3, BoxRegion<3>, Law> make_silo_3d(SiloConfig c) {
     // outside the inner faces.
     const double xw = 0.5 * (W + 1) * d, yw = 0.5 * (L + 1) * d;
     for (double s : {-1.0, 1.0}) {
-      for (const auto& x : triangular_lattice(Vec3(s * xw, -yw, 0), Vec3::UnitY(), Vec3::UnitZ(), 2 * yw, top * d, d))
+      for (const auto& x :
+           triangular_lattice(Vec3(s * xw, -yw, 0), Vec3::UnitY(), Vec3::UnitZ(), 2 * yw, f.top * d, d))
         sim.add_particle(x, 0.5 * d, Role::wall);
       for (const auto& x : triangular_lattice(Vec3(-xw + d, s * yw, 0), Vec3::UnitX(), Vec3::UnitZ(), 2 * xw - 2 * d,
-                                              top * d, d))
+                                              f.top * d, d))
         sim.add_particle(x, 0.5 * d, Role::wall);
     }
   } else {
-    const auto p = c.walls == SiloWalls::smooth_frictional ? c.contact : c.contact.frictionless();
-    sim.add_wall(PlaneWall<3>::side(0, -0.5 * W * d, +1, p));
-    sim.add_wall(PlaneWall<3>::side(0, 0.5 * W * d, -1, p));
-    sim.add_wall(PlaneWall<3>::side(1, -0.5 * L * d, +1, p));
-    sim.add_wall(PlaneWall<3>::side(1, 0.5 * L * d, -1, p));
+    f.add_smooth_walls(sim, c);
   }
   return dep;
 }
