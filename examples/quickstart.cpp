@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <optional>
 
 #include "grainline/deposition/poured_ensemble.hpp"
 #include "grainline/deposition/realization_store.hpp"
@@ -119,36 +120,55 @@ void write_results(const Args& args, const deposition::EnsembleKey& key, const P
               wall / realizations);
   std::printf("CSV written to %s/\n", out.c_str());
 }
+
+/// Pours the ensemble (spread over the ranks under MPI, merged in realization order),
+/// keeping each finished pile in --store when given. Empty on the ranks other than 0.
+template <class PourOne>
+std::optional<Piles> pour_piles(const Args& args, const deposition::EnsembleKey& key, PourOne& pour_one,
+                                const Piles& empty, const deposition::EnsembleOptions& eo, int ranks) {
+  std::optional<deposition::RealizationStore> store;
+  if (!args.store_dir.empty()) store.emplace(args.store_dir, key);
+  deposition::ShareCounts counts;
+#ifdef GRAINLINE_WITH_MPI
+  auto merged = deposition::mpi::run_ensemble(args.realizations, pour_one, empty, eo, store ? &*store : nullptr,
+                                              MPI_COMM_WORLD, &counts);
+  const auto poured = deposition::mpi::sum_over_ranks(counts.poured);
+  const auto reused = deposition::mpi::sum_over_ranks(counts.reused);
+  if (!merged) return std::nullopt;
+  std::printf("%zu piles over %d ranks: %llu poured, %llu read from the store\n", args.realizations, ranks,
+              static_cast<unsigned long long>(poured), static_cast<unsigned long long>(reused));
+  return std::move(*merged);
+#else
+  (void)ranks;
+  Piles all = deposition::run_stored_ensemble(args.realizations, pour_one, empty, store ? &*store : nullptr, eo, &counts);
+  if (store)
+    std::printf("%zu piles: %zu poured, %zu read from %s\n", args.realizations, counts.poured, counts.reused,
+                store->folder().c_str());
+  return all;
+#endif
+}
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Pour 2D narrow-source piles, analyse their contact networks, write CSV for the plots"};
   Args args;
   add_options(app, args);
-  // References, not a structured binding: the lambda captures them (clang < 16 refuses
-  // to capture structured bindings). They are read after parsing, inside the run.
-  const std::uint64_t& particles = args.particles;
-  const std::uint64_t& seed = args.seed;
-  const std::size_t& realizations = args.realizations;
-  const unsigned& threads = args.threads;
-  const std::string& out = args.out;
-  const std::string& source = args.source;
-  const std::string& store_dir = args.store_dir;
-
   return program::run(app, argc, argv, [&] {
 #ifdef GRAINLINE_WITH_MPI
     deposition::mpi::Environment mpi(argc, argv);  // MPI lives as long as the run
     const bool root = mpi.root();
+    const int ranks = mpi.size();
 #else
     const bool root = true;
+    const int ranks = 1;
 #endif
     deposition::PileConfig scene;
-    scene.particles = particles;
-    scene.source = source == "a" ? deposition::PileSource::narrow_a : deposition::PileSource::narrow_b;
+    scene.particles = args.particles;
+    scene.source = args.source == "a" ? deposition::PileSource::narrow_a : deposition::PileSource::narrow_b;
     const double d = scene.d;
-    const double R = deposition::expected_heap_radius(2, scene.source, particles);
+    const double R = deposition::expected_heap_radius(2, scene.source, args.particles);
     (void)deposition::make_pile_2d(scene);  // the scene's sizes are checked before any pouring
-    if (root) program::prepare_output_dir("--out", out);
+    if (root) program::prepare_output_dir("--out", args.out);
 
     analysis::PileEnsembleConfig<2> ec;
     ec.half_width = (1.25 * R + 10) * d;
@@ -157,8 +177,8 @@ int main(int argc, char** argv) {
     analysis::ContactNetwork<2> first;
     bool have_first = false;
     deposition::EnsembleOptions eo;
-    eo.seed = seed;
-    eo.threads = threads;
+    eo.seed = args.seed;
+    eo.threads = args.threads;
     if (root)
       eo.progress = [](std::size_t k, std::size_t n, double s) { deposition::print_progress("piles poured", k, n, s); };
     // Each realization pours and analyses one pile; results merge in realization order so
@@ -179,26 +199,11 @@ int main(int argc, char** argv) {
       return one;
     };
     const Piles empty{analysis::PileEnsemble<2>(ec), {}};
-    const deposition::EnsembleKey key{"quickstart_pile2d", source == "a" ? "narrow_a" : "narrow_b", particles, seed};
-    std::optional<deposition::RealizationStore> store;
-    if (!store_dir.empty()) store.emplace(store_dir, key);
-    deposition::ShareCounts counts;
-#ifdef GRAINLINE_WITH_MPI
-    auto merged = deposition::mpi::run_ensemble(realizations, pour_one, empty, eo, store ? &*store : nullptr,
-                                                MPI_COMM_WORLD, &counts);
-    const auto poured = deposition::mpi::sum_over_ranks(counts.poured);
-    const auto reused = deposition::mpi::sum_over_ranks(counts.reused);
-    if (!root) return 0;
-    Piles all = std::move(*merged);
-    std::printf("%zu piles over %d ranks: %llu poured, %llu read from the store\n", realizations, mpi.size(),
-                static_cast<unsigned long long>(poured), static_cast<unsigned long long>(reused));
-#else
-    Piles all = deposition::run_stored_ensemble(realizations, pour_one, empty, store ? &*store : nullptr, eo, &counts);
-    if (store)
-      std::printf("%zu piles: %zu poured, %zu read from %s\n", realizations, counts.poured, counts.reused,
-                  store->folder().c_str());
-#endif
-    write_results(args, key, all, have_first ? &first : nullptr, d);
+    const deposition::EnsembleKey key{"quickstart_pile2d", args.source == "a" ? "narrow_a" : "narrow_b",
+                                      args.particles, args.seed};
+    auto all = pour_piles(args, key, pour_one, empty, eo, ranks);
+    if (!root || !all) return 0;
+    write_results(args, key, *all, have_first ? &first : nullptr, d);
     return 0;
   });
 }
