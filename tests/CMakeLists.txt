@@ -96,3 +96,11 @@ if(GRAINLINE_BUILD_EXAMPLES)
   set_tests_properties(examples/contact_lines_on_a_plain_lammps_dump PROPERTIES
     PASS_REGULAR_EXPRESSION "dist fx fy fz \\(recognised from 4 columns c_1\\).*timestep 160000: 66 particles \\(45 bulk\\), 78 contacts")
 endif()
+
+# The confirmatory study's registered analysis (scripts/confirmatory_analysis.py, standard
+# library only) on synthetic summaries with closed-form answers: D, J, their errors, Holm.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME scripts/confirmatory_analysis_known_answers
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_confirmatory_analysis.py)
+endif()
