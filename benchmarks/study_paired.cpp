@@ -4,7 +4,7 @@
 // CSV file per finished run, skipped when present, so the study resumes where it stopped.
 // scripts/paired_stats.py forms the paired differences and their standard errors.
 //
-//   study_paired --study timestep|stiffness|contact [--seeds S] [--particles N] [--out DIR]
+//   study_paired --study timestep|stiffness|sleep|neighbor|contact [--seeds S] [--particles N] [--out DIR]
 //                [--only SETTING]
 //
 // timestep:  velocity Verlet at dt = t_c/N, N in {5, 10, 20, 50, 100, 200} (reference 200),
@@ -13,6 +13,14 @@
 // stiffness: linear k_n = 1e4, 1e6 (paper sets), mu = 0.25, 0.75, Hertz 1e6 (paper), each at
 //            t_c/50 of its set; the reference is velocity Verlet at t_c/50 of the default set
 //            (the run "vv_N50" of the time-step study, the same file).
+// sleep:     skipping settled work (SleepOptions) with its default thresholds and two looser
+//            sets (those of study_sleep), and "sleep_off" (all defaults: the reference pile
+//            poured again, which must equal vv_N50 bit for bit); observables at the end of the
+//            pour and settle, then 0.2 s more at rest, CPU-timed apart (rest_cpu_s).
+// neighbor:  skin 0.025, 0.05, 0.2, 0.4 d_p and the cell sort off ("sort0"), measured; the
+//            k-d tree and free flight off at 0.1 d_p, with the sort (every 50 rebuilds) and
+//            without it, which are exact (identity checks: see PROTOCOL.md, amendment of
+//            2026-12-17 11:17). Reference for both: "vv_N50" (the defaults).
 // contact:   head-on restitution and contact time against the closed forms, and the energy
 //            ledger of a 100-grain drop, for every integrator and N (deterministic, no seeds).
 //
@@ -27,6 +35,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "../tests/support/collisions.hpp"
@@ -45,6 +54,12 @@ struct Setting {
   double n = 50;        // steps per collision
   contact::ContactParams params = contact::ContactParams::paper_default();
   int max_seed = 1 << 30;  // expensive exploratory settings run on the first seeds only
+  SleepOptions sleep{};
+  double skin_dp = 0.1;
+  NeighborMethod neighbor = NeighborMethod::cell_list;
+  bool free_flight = true;
+  std::uint32_t sort_every = 50;
+  double rest_time = 0;  // s of extra run at rest after the pile is taken, CPU-timed apart
 };
 
 std::vector<Setting> settings_for(const std::string& study) {
@@ -70,8 +85,37 @@ std::vector<Setting> settings_for(const std::string& study) {
     p.mu = 0.75;
     s.push_back({"mu0.75", "vv", "hooke", 50, p});
     s.push_back({"hertz1e6", "vv", "hertz", 50, contact::ContactParams::paper_stiff()});
+  } else if (study == "sleep") {
+    // The threshold sets of study_sleep: the default, "loose" and "very loose".
+    const std::pair<const char*, SleepOptions> sets[] = {{"sleep_off", SleepOptions{}},
+                                                         {"sleep_default", SleepOptions{true, 1e-4, 0.02, 0.01}},
+                                                         {"sleep_loose", SleepOptions{true, 1e-3, 0.01, 0.05}},
+                                                         {"sleep_vloose", SleepOptions{true, 3e-3, 0.005, 0.10}}};
+    for (const auto& [name, so] : sets) {
+      s.push_back({name, "vv", "hooke", 50});
+      s.back().sleep = so;
+      s.back().rest_time = 0.2;
+    }
+  } else if (study == "neighbor") {
+    for (double skin : {0.025, 0.05, 0.2, 0.4}) {
+      char name[32];
+      std::snprintf(name, sizeof name, "skin%g", skin);
+      s.push_back({name, "vv", "hooke", 50});
+      s.back().skin_dp = skin;
+    }
+    s.push_back({"sort0", "vv", "hooke", 50});
+    s.back().sort_every = 0;
+    for (std::uint32_t sort : {50u, 0u}) {
+      const std::string suffix = sort ? "" : "_sort0";
+      s.push_back({"kd0.1" + suffix, "vv", "hooke", 50});
+      s.back().neighbor = NeighborMethod::kd_tree;
+      s.back().sort_every = sort;
+      s.push_back({"ffoff0.1" + suffix, "vv", "hooke", 50});
+      s.back().free_flight = false;
+      s.back().sort_every = sort;
+    }
   } else {
-    program::usage_fail("--study ", study, " (timestep, stiffness or contact)");
+    program::usage_fail("--study ", study, " (timestep, stiffness, sleep, neighbor or contact)");
   }
   return s;
 }
@@ -111,7 +155,7 @@ std::string join(const std::vector<double>& v) {
 const char* k_header =
     "setting,seed,particles,ok,error,settled,cpu_s,steps,sim_time,poured,removed,bulk,radius_fingerprint,H_P_dp,R_P_dp,phi_r_deg,"
     "core_packing,coordination,coordination_nr,fabric_anisotropy,fabric_angle_deg,fabric_nyy,r_tilt_deg,"
-    "rw_stranded_fraction,profile_x_dp,profile_dem,profile_rw\n";
+    "rw_stranded_fraction,profile_x_dp,profile_dem,profile_rw,rebuilds,rest_cpu_s,asleep\n";
 
 template <class Law, class Stepper>
 void run_pile(const Setting& st, int seed, int particles, const std::string& path) {
@@ -120,6 +164,11 @@ void run_pile(const Setting& st, int seed, int particles, const std::string& pat
   c.steps_per_collision = st.n;
   c.seed = static_cast<std::uint64_t>(seed);
   c.contact = st.params;
+  c.sleep = st.sleep;
+  c.skin = st.skin_dp;
+  c.neighbor = st.neighbor;
+  c.free_flight = st.free_flight;
+  c.sort_every_rebuilds = st.sort_every;
   c.source = deposition::PileSource::narrow_b;
   // The batch protocol (SPEC §5: the next batch once the region is clear): its random
   // draws do not depend on the dynamics, so paired runs pour the same grains at the same
@@ -129,8 +178,8 @@ void run_pile(const Setting& st, int seed, int particles, const std::string& pat
   c.inserter = deposition::InserterKind::batch;
   std::string err;
   bool ok = true, settled = false;
-  double cpu = 0, sim_time = 0;
-  std::uint64_t steps = 0;
+  double cpu = 0, sim_time = 0, rest_cpu = NAN;
+  std::uint64_t steps = 0, rebuilds = 0, asleep = 0;
   analysis::ContactNetwork<2> net;
   double base_top = 0;
   std::vector<double> radius_by_id;
@@ -159,8 +208,15 @@ void run_pile(const Setting& st, int seed, int particles, const std::string& pat
     poured = res.poured;
     removed = res.removed;
     settled = res.reason == deposition::StopReason::settled;
-    net = dep.sim.network();
+    rebuilds = dep.sim.rebuild_count();
+    net = dep.sim.network();  // the pile at the end of the pour and settle, as for the reference
     base_top = dep.base_top;
+    if (st.rest_time > 0) {
+      const double t1 = cpu_seconds();
+      dep.sim.run(static_cast<std::uint64_t>(st.rest_time / dep.sim.dt()));
+      rest_cpu = cpu_seconds() - t1;
+      asleep = dep.sim.asleep_count();
+    }
   } catch (const grainline::Error& e) {
     ok = false;
     err = e.what();
@@ -173,7 +229,7 @@ void run_pile(const Setting& st, int seed, int particles, const std::string& pat
   f << st.name << ',' << seed << ',' << particles << ',' << ok << ',' << err << ',' << settled << ',' << cpu << ','
     << steps << ',' << sim_time << ',' << poured << ',' << removed << ',';
   if (!ok) {
-    f << ",,,,,,,,,,,,,,,\n";
+    f << ",,,,,,,,,,,,,,,,,,\n";
   } else {
     const double d = k_paper_diameter;
     const auto shape = analysis::pile_shape(net, base_top);
@@ -217,12 +273,18 @@ void run_pile(const Setting& st, int seed, int particles, const std::string& pat
     f << bulk << ',' << fp << ',' << shape.height / d << ',' << shape.radius / d << ',' << shape.angle_deg << ','
       << shape.core_packing << ',' << shape.coordination << ',' << shape.coordination_non_rattlers << ',' << aniso
       << ',' << ang << ',' << fyy / (tr > 0 ? tr : 1) << ',' << (nt ? tilt / nt : NAN) << ','
-      << rw.stranded_weight() / rw.source_weight << ',' << join(xs) << ',' << join(pdem) << ',' << join(prw) << '\n';
+      << rw.stranded_weight() / rw.source_weight << ',' << join(xs) << ',' << join(pdem) << ',' << join(prw) << ',' << rebuilds << ',';
+    if (st.rest_time > 0) f << rest_cpu << ',' << asleep;
+    else f << ',';
+    f << '\n';
   }
   f.close();
   std::filesystem::rename(path + ".tmp", path);
-  std::printf("  %-10s seed %3d: %s cpu %.1f s, steps %llu%s\n", st.name.c_str(), seed, ok ? "ok" : "FAILED", cpu,
-              static_cast<unsigned long long>(steps), ok ? "" : (" (" + err.substr(0, 160) + ")").c_str());
+  std::printf("  %-14s seed %3d: %s cpu %.1f s, steps %llu, rebuilds %llu%s%s\n", st.name.c_str(), seed,
+              ok ? "ok" : "FAILED", cpu, static_cast<unsigned long long>(steps),
+              static_cast<unsigned long long>(rebuilds),
+              st.rest_time > 0 && ok ? (", rest " + std::to_string(rest_cpu) + " s, asleep " + std::to_string(asleep)).c_str() : "",
+              ok ? "" : (" (" + err.substr(0, 160) + ")").c_str());
   std::fflush(stdout);
 }
 

@@ -35,6 +35,8 @@ struct SceneCommon {
   NeighborMethod neighbor = NeighborMethod::cell_list;
   double skin = 0.1;                                     // in d_p
   SleepOptions sleep{};  // skipping settled work: off unless asked (it moves results a little)
+  bool free_flight = true;                               // SimulationOptions::free_flight
+  std::uint32_t sort_every_rebuilds = 50;                // SimulationOptions::sort_every_rebuilds
   /// How grains enter: LAMMPS fix pour's protocol (default; the paper poured with LAMMPS)
   /// or the batch protocol (fill to the fraction once the region is clear).
   InserterKind inserter = InserterKind::pour;
@@ -63,6 +65,8 @@ Simulation<D, Law, Stepper> make_sim(const SceneCommon& c, const Domain<D>& dom)
   o.neighbor = c.neighbor;
   o.domain = dom;
   o.sleep = c.sleep;
+  o.free_flight = c.free_flight;
+  o.sort_every_rebuilds = c.sort_every_rebuilds;
   Simulation<D, Law, Stepper> sim(Law(c.contact), paper_dt(c.contact, c.d, o.density, c.steps_per_collision), o);
   sim.rng().reseed(c.seed);
   return sim;
