@@ -7,6 +7,10 @@ Reads DIR/runs_<N>/<setting>_s<seed>.csv (one pile each, benchmarks/study_paired
 writes DIR/paired_<N>.csv: for every setting and observable, against its reference, the
 paired mean difference, its SE, the unpaired SE, the correlation of the pairs, n, and the
 verdict of the protocol (resolved / within tolerance / beyond tolerance / undecided).
+Settings that should be exact (IDENTITY: the k-d tree, free flight off, the reference pile
+poured again) are checked for equal pile observables instead and written to
+DIR/paired_<N>_identity.csv with their cost; one that is not identical on every seed is
+also judged with the criterion (PROTOCOL.md, amendment of 2026-12-17).
 Prints the same as a table. Standard library only (plot_studies.py draws the charts).
 """
 import csv
@@ -32,6 +36,22 @@ TIMESTEP_REF, STIFF_REF = "vv_N200", "vv_N50"
 TIMESTEP = ["vv_N100", "vv_N50", "vv_N20", "vv_N10", "vv_N5", "euler_N50", "gear_N100", "gear_N50", "gear_N25",
             "gear_N20"]
 STIFF = ["k1e4", "k1e6", "mu0.25", "mu0.75", "hertz1e6"]
+# Sections 4-5 (amendment of 2026-12-17): against vv_N50 (primary; run before free flight
+# existed, i.e. with the skin rule) and against sleep_off (today's defaults, same engine).
+NOW_REF = "sleep_off"
+SLEEP = ["sleep_off", "sleep_default", "sleep_loose", "sleep_vloose"]
+NEIGHBOR = ["skin0.025", "skin0.05", "sleep_off", "skin0.2", "skin0.4", "sort0"]
+# (study, reference, settings): every measured comparison, in the order of the tables.
+GROUPS = [("timestep", TIMESTEP_REF, TIMESTEP), ("stiffness", STIFF_REF, STIFF), ("sleep", STIFF_REF, SLEEP),
+          ("neighbor", STIFF_REF, NEIGHBOR), ("sleep_vs_now", NOW_REF, SLEEP[1:]),
+          ("neighbor_vs_now", NOW_REF, [x for x in NEIGHBOR if x != NOW_REF])]
+# (study, setting, the run it should equal bit for bit): compared column by column.
+IDENTITY = [("neighbor", "kd0.1", STIFF_REF), ("neighbor", "ffoff0.1", STIFF_REF), ("neighbor", "kd0.1", "ffoff0.1"),
+            ("neighbor", "kd0.1_sort0", "sort0"), ("neighbor", "ffoff0.1_sort0", "sort0"),
+            ("sleep", "sleep_off", STIFF_REF)]
+# Columns that may differ between identical piles: the name, the cost and the rebuild count
+# (free flight and the skin rule rebuild at different steps).
+NOT_COMPARED = {"setting", "cpu_s", "rebuilds", "rest_cpu_s", "asleep"}
 
 
 def load(dirname):
@@ -137,7 +157,38 @@ def profile_distance(pairs, col):
     return raw, se, floor, debiased
 
 
-def compare(runs, setting, ref):
+def fnum(r, col):
+    try:
+        return float(r.get(col) or "nan")
+    except ValueError:
+        return float("nan")
+
+
+def mean_of(rs, col):
+    xs = [fnum(r, col) for r in rs]
+    xs = [x for x in xs if math.isfinite(x)]
+    return mean(xs) if xs else float("nan")
+
+
+def identity(runs, setting, other):
+    """Seeds where `setting` and `other` both ran, and on how many every pile column is equal."""
+    A, B = runs.get(setting, {}), runs.get(other, {})
+    seeds = sorted(s for s in A if s in B)
+    same, first_diff = 0, ""
+    for s in seeds:
+        a, b = A[s], B[s]
+        diff = [k for k in b if k in a and k not in NOT_COMPARED and a[k] != b[k]]
+        if not diff:
+            same += 1
+        elif not first_diff:
+            first_diff = "seed %d: %s" % (s, " ".join(diff[:4]))
+    return dict(setting=setting, against=other, seeds=len(seeds), identical=same, first_difference=first_diff,
+                cpu_s=mean_of([A[s] for s in seeds], "cpu_s"), cpu_s_against=mean_of([B[s] for s in seeds], "cpu_s"),
+                rebuilds=mean_of([A[s] for s in seeds], "rebuilds"),
+                rebuilds_against=mean_of([B[s] for s in seeds], "rebuilds"))
+
+
+def compare(runs, setting, ref, study=""):
     A, R = runs.get(setting, {}), runs.get(ref, {})
     seeds = sorted(s for s in A if s in R)
     pairs = [(A[s], R[s]) for s in seeds if ok(A[s]) and ok(R[s])]
@@ -147,8 +198,13 @@ def compare(runs, setting, ref):
     out = []
     cpu_a = [float(A[s]["cpu_s"]) for s in seeds if ok(A[s])]
     cpu_r = [float(R[s]["cpu_s"]) for s in seeds if ok(R[s])]
-    base = dict(setting=setting, reference=ref, n=len(pairs), failed=failed, same_sequence=same_seq,
+    ok_a = [A[s] for s in seeds if ok(A[s])]
+    now = runs.get(NOW_REF, {})
+    base = dict(study=study, setting=setting, reference=ref, n=len(pairs), failed=failed, same_sequence=same_seq,
                 cpu_s=mean(cpu_a) if cpu_a else float("nan"), cpu_s_ref=mean(cpu_r) if cpu_r else float("nan"),
+                rebuilds=mean_of(ok_a, "rebuilds"), rest_cpu_s=mean_of(ok_a, "rest_cpu_s"),
+                rest_cpu_s_off=mean_of([now[s] for s in seeds if s in now and ok(now[s])], "rest_cpu_s"),
+                asleep_fraction=mean_of(ok_a, "asleep") / mean_of(ok_a, "particles") if ok_a else float("nan"),
                 first_error=first_error[:200])
     def value(r, col):
         v = float(r[col]) if r[col] != "" else float("nan")
@@ -200,26 +256,55 @@ def main():
     particles = args[args.index("--particles") + 1] if "--particles" in args else "600"
     runs = load(os.path.join(d, "runs_" + particles))
     rows = []
-    for s in TIMESTEP:
-        if s in runs:
-            rows += compare(runs, s, TIMESTEP_REF)
-    for s in STIFF:
-        if s in runs:
-            rows += compare(runs, s, STIFF_REF)
-    cols = ["setting", "reference", "observable", "n", "failed", "same_sequence", "cpu_s", "cpu_s_ref", "tolerance",
-            "ref_mean", "delta", "se", "se_unpaired", "correlation", "verdict", "seeds_needed", "first_error"]
+    ident = [dict(identity(runs, a, b), study=st) for st, a, b in IDENTITY if a in runs and b in runs]
+    for study, ref, settings in GROUPS:
+        for s in settings:
+            if s in runs and ref in runs:
+                rows += compare(runs, s, ref, study)
+    # An identity setting that is not identical on every seed is judged like any other.
+    judged = {(r["setting"], r["reference"]) for r in rows}
+    for r in ident:
+        key = (r["setting"], r["against"])
+        if r["identical"] < r["seeds"] and key not in judged and r["against"] in (STIFF_REF, NOW_REF):
+            judged.add(key)
+            rows += compare(runs, r["setting"], r["against"], r["study"])
+    cols = ["study", "setting", "reference", "observable", "n", "failed", "same_sequence", "cpu_s", "cpu_s_ref",
+            "rebuilds", "rest_cpu_s", "rest_cpu_s_off", "asleep_fraction", "tolerance", "ref_mean", "delta", "se",
+            "se_unpaired", "correlation", "verdict", "seeds_needed", "first_error"]
     path = os.path.join(d, "paired_%s.csv" % particles)
     with open(path, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=cols, extrasaction="ignore")
         w.writeheader()
         for r in rows:
             w.writerow(r)
+    if ident:
+        ipath = os.path.join(d, "paired_%s_identity.csv" % particles)
+        icols = ["study", "setting", "against", "seeds", "identical", "cpu_s", "cpu_s_against", "rebuilds",
+                 "rebuilds_against", "first_difference"]
+        with open(ipath, "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=icols, extrasaction="ignore")
+            w.writeheader()
+            for r in ident:
+                w.writerow(r)
+        print("== identity checks (every pile column but the name, CPU and rebuilds):")
+        for r in ident:
+            print("  %-15s = %-9s identical on %2d of %2d seeds; CPU %.2f s/pile (%.2f), rebuilds %.0f (%.0f)%s" % (
+                r["setting"], r["against"], r["identical"], r["seeds"], r["cpu_s"], r["cpu_s_against"], r["rebuilds"],
+                r["rebuilds_against"], ("; first difference " + r["first_difference"]) if r["first_difference"] else ""))
+        print("wrote", ipath)
     last = None
     for r in rows:
-        if r["setting"] != last:
-            last = r["setting"]
-            print("\n== %s vs %s: n = %d pairs (%d failed), same sequence %d, CPU %.1f s/pile (ref %.1f)%s" % (
-                r["setting"], r["reference"], r["n"], r["failed"], r["same_sequence"], r["cpu_s"], r["cpu_s_ref"],
+        if (r["study"], r["setting"]) != last:
+            last = (r["study"], r["setting"])
+            extra = ""
+            if math.isfinite(r["rebuilds"]):
+                extra += ", rebuilds %.0f" % r["rebuilds"]
+            if math.isfinite(r["rest_cpu_s"]):
+                extra += ", rest phase %.2f CPU s (sleep off %.2f), %.0f %% asleep" % (
+                    r["rest_cpu_s"], r["rest_cpu_s_off"], 100 * r["asleep_fraction"])
+            print("\n== [%s] %s vs %s: n = %d pairs (%d failed), same sequence %d, CPU %.2f s/pile (ref %.2f)%s%s" % (
+                r["study"], r["setting"], r["reference"], r["n"], r["failed"], r["same_sequence"], r["cpu_s"],
+                r["cpu_s_ref"], extra,
                 ("; first failure: " + r["first_error"][:120]) if r["failed"] else ""))
         print("  %-28s delta %+10.4g  SE %9.3g  (unpaired %9.3g)  rho %5.2f  tol %-6g %s" % (
             r["label"], r["delta"], r["se"], r["se_unpaired"], r["correlation"], r["tolerance"], r["verdict"]))
@@ -236,16 +321,16 @@ def markdown(rows, path):
     """One table per reference: a column per setting, a row per observable (delta +- SE, rho, verdict)."""
     short = {"resolved": "R", "within": "ok", "beyond": "**X**", "undecided": "?"}
     with open(path, "w") as f:
-        for ref in (TIMESTEP_REF, STIFF_REF):
-            sel = [r for r in rows if r["reference"] == ref]
+        for study, ref, _ in GROUPS:
+            sel = [r for r in rows if r["study"] == study]
             if not sel:
                 continue
             settings = []
             for r in sel:
                 if r["setting"] not in settings:
                     settings.append(r["setting"])
-            f.write("\nAgainst `%s`. Cell: paired Δ ± SE (ρ), verdict (ok = within tolerance, **X** = beyond it, "
-                    "? = undecided, R = resolved at ≥ 3 SE).\n\n" % ref)
+            f.write("\n### %s\n\nAgainst `%s`. Cell: paired Δ ± SE (ρ), verdict (ok = within tolerance, **X** = beyond it, "
+                    "? = undecided, R = resolved at ≥ 3 SE).\n\n" % (study, ref))
             f.write("| observable (tolerance) | " + " | ".join(settings) + " |\n")
             f.write("|---" * (len(settings) + 1) + "|\n")
             head = {r["setting"]: r for r in sel if r["observable"] == "phi_r_deg"}

@@ -253,7 +253,7 @@ def paired_verdict(sel, setting):
     return out
 
 
-def plot_paired_panel(ax, sel, obs, label, default):
+def plot_paired_panel(ax, sel, obs, label, default, xscale="log"):
     rs = [r for r in sel if r["observable"] == obs and num(r, "n") > 0]
     tol = num(rs[0], "tolerance") if rs else math.nan
     if math.isfinite(tol):
@@ -268,12 +268,13 @@ def plot_paired_panel(ax, sel, obs, label, default):
         col = "C3" if st == default else ("C2" if st.startswith("gear") else ("C1" if st.startswith("euler") else "C0"))
         ax.errorbar([x], [y], yerr=[2 * se if math.isfinite(se) else 0], fmt=mk, color=col, ms=10 if st == default else 5,
                     capsize=2)
-        ax.annotate(st.replace("vv_", "").replace("_N", " N"), (x, y), fontsize=6, xytext=(3, 3),
+        ax.annotate(PAIRED_LABELS.get(st, st.replace("vv_", "").replace("_N", " N")), (x, y), fontsize=6, xytext=(3, 3),
                     textcoords="offset points")
         if obs.startswith("profile") and math.isfinite(num(r, "se_unpaired")):
             ax.plot([x], [num(r, "se_unpaired")], "_", color="0.3", ms=12)  # the noise-only expectation
-    ax.set_xscale("log")
-    ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+    ax.set_xscale(xscale)
+    if xscale == "log":
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     ax.set_xlabel("CPU s per pile", fontsize=7)
     if obs.startswith("profile"):
         ax.set_title(label + ": distance +- 2 SE (bar: noise floor)", fontsize=8)
@@ -293,7 +294,7 @@ def plot_paired(d):
     for study, ref, default, title in (
             ("timestep", "vv_N200", "vv_N50", "time step and integrator, paired against velocity Verlet at t_c/200"),
             ("stiffness", "vv_N50", None, "stiffness, friction, Hertz, paired against the default (k_n = 1e5, mu = 0.5)")):
-        sel = [r for r in rs if r["reference"] == ref]
+        sel = [r for r in rs if r.get("study", study) == study and r["reference"] == ref]
         if not sel:
             continue
         fig, axes = plt.subplots(2, 5, figsize=(17, 7.5))
@@ -346,6 +347,114 @@ def plot_paired(d):
         fig.savefig(os.path.join(d, f"paired_{study}.png"), dpi=120)
         plt.close(fig)
         print(os.path.join(d, f"paired_{study}.png"))
+    ident_path = os.path.join(pdir, "paired_600_identity.csv")
+    ident = rows(ident_path) if os.path.exists(ident_path) else []
+    for study in ("sleep", "neighbor"):
+        if any(r.get("study") == study for r in rs):
+            plot_paired_knob(d, study, rs, ident)
+
+
+NOW_DEFAULT = "sleep_off"  # today's defaults (free flight on), poured again in the sleep study
+PAIRED_LABELS = {"sleep_off": "defaults (ff on)", "sleep_default": "sleep, default thr.", "sleep_loose": "sleep, loose",
+                 "sleep_vloose": "sleep, very loose", "sort0": "sort never"}
+
+
+def knob_status(sel, setting):
+    """accepted (every observable within tolerance), rejected (one beyond) or undecided, from the rows."""
+    rs = [r for r in sel if r["setting"] == setting]
+    if not rs or num(rs[0], "n") == 0:
+        return "no pairs"
+    beyond = [r["observable"] for r in rs if "beyond" in r["verdict"]]
+    within = [r for r in rs if "within" in r["verdict"]]
+    res = [r["observable"] for r in rs if "resolved" in r["verdict"]]
+    if beyond:
+        out = "REJECTED (beyond: " + ", ".join(beyond) + ")"
+    elif len(within) == len(rs):
+        out = "accepted (all within)"
+    else:
+        out = f"undecided ({len(within)}/{len(rs)} within)"
+    return out + ("; resolved: " + ", ".join(res) if res else "; nothing resolved")
+
+
+def plot_paired_knob(d, study, rs, ident):
+    """Sections 4-5: each setting against vv_N50 (primary reference) on the CPU-cost axis; the
+    first panel shows the cost side (sleep: the rest phase; neighbour: rebuilds) and the
+    settings that are bit-identical to another run."""
+    sel = [r for r in rs if r.get("study") == study]
+    now = [r for r in rs if r.get("study") == study + "_vs_now"]
+    settings = []
+    for r in sel:
+        if r["setting"] not in settings:
+            settings.append(r["setting"])
+    head = {r["setting"]: r for r in sel if r["observable"] == "phi_r_deg"}
+    fig, axes = plt.subplots(2, 5, figsize=(17, 7.5))
+    axes = axes.ravel()
+    a = axes[0]
+    if study == "sleep":
+        xs = list(range(len(settings)))
+        a.bar(xs, [num(head[s_], "rest_cpu_s") for s_ in settings], 0.6, color=["C3" if s_ == NOW_DEFAULT else "C0"
+                                                                              for s_ in settings])
+        for x, s_ in zip(xs, settings):
+            a.annotate(f"{100 * num(head[s_], 'asleep_fraction'):.0f} % asleep", (x, num(head[s_], "rest_cpu_s")),
+                       fontsize=6, ha="center", va="bottom")
+        a.set_xticks(xs)
+        a.set_xticklabels([PAIRED_LABELS.get(s_, s_) for s_ in settings], fontsize=6, rotation=20)
+        a.set_ylabel("CPU s per pile", fontsize=7)
+        a.set_title("cost of 0.2 s more at rest (pour: x axes)", fontsize=8)
+    else:
+        for r in sel:
+            if r["observable"] != "phi_r_deg":
+                continue
+            a.plot(num(r, "cpu_s"), num(r, "rebuilds"), "*" if r["setting"] == NOW_DEFAULT else "o",
+                   color="C3" if r["setting"] == NOW_DEFAULT else "C0")
+            a.annotate(PAIRED_LABELS.get(r["setting"], r["setting"]), (num(r, "cpu_s"), num(r, "rebuilds")), fontsize=6)
+        done = set()
+        for k, r in enumerate(r_ for r_ in ident if r_.get("study") == study and r_["setting"] != NOW_DEFAULT):
+            if r["setting"] in done:
+                continue
+            done.add(r["setting"])
+            a.plot(num(r, "cpu_s"), num(r, "rebuilds"), "s", color="C2", mfc="none")
+            a.annotate(r["setting"], (num(r, "cpu_s"), num(r, "rebuilds")), fontsize=5, color="C2",
+                       xytext=(2, 4 - 7 * (len(done) % 2)), textcoords="offset points")
+        a.set_yscale("log")
+        a.set_xlabel("CPU s per pile", fontsize=7)
+        a.set_ylabel("neighbour rebuilds per pile", fontsize=7)
+        a.set_title("cost: rebuilds (green: bit-identical, seeds)", fontsize=8)
+    a.grid(alpha=0.3)
+    a.tick_params(labelsize=7)
+    for a, (o, label) in zip(axes[1:], PAIRED_OBS):
+        plot_paired_panel(a, sel, o, label, NOW_DEFAULT, xscale="linear")
+    cpu_def = num(head[NOW_DEFAULT], "cpu_s") if NOW_DEFAULT in head else math.nan
+    others = [s_ for s_ in settings if s_ != NOW_DEFAULT]
+    verdicts = [f"{s_} {num(head[s_], 'cpu_s') / cpu_def:.2f}x CPU: {knob_status(sel, s_).split(' (')[0]} | "
+                f"{knob_status(now, s_).split(' (')[0]}" for s_ in others]
+    half = (len(verdicts) + 1) // 2
+    lines = ["VERDICT (against vv_N50 | against today's defaults; CPU relative to today's defaults): " +
+             "; ".join(verdicts[:half]), "   " + "; ".join(verdicts[half:])]
+    lines += [paired_verdict(sel, s_) for s_ in settings]
+    if study == "neighbor":
+        lines.append("bit-identical: " + "; ".join(
+            f"{r['setting']} = {r['against']} on {r['identical']}/{r['seeds']} seeds ({num(r, 'cpu_s'):.2f} vs "
+            f"{num(r, 'cpu_s_against'):.2f} CPU s)" for r in ident if r.get("study") == study))
+    else:
+        lines.append("rest phase (0.2 s): " + "; ".join(
+            f"{s_} {num(head[s_], 'rest_cpu_s'):.2f} CPU s ({100 * num(head[s_], 'asleep_fraction'):.0f} % asleep)"
+            for s_ in settings) + "; " + "; ".join(
+            f"{r['setting']} = {r['against']} on {r['identical']}/{r['seeds']} seeds" for r in ident
+            if r.get("study") == study))
+    title = {"sleep": "skipping settled work (SleepOptions)", "neighbor": "neighbour search: skin, cell sort, "
+             "k-d tree, free flight"}[study]
+    fig.suptitle(f"Paired study: {title}, against vv_N50 (defaults, run before free flight); 2D narrow-source (b) "
+                 f"piles of 600 grains; star = today's defaults", fontsize=9)
+    fig.tight_layout(rect=(0, 0.03 * len(lines) + 0.02, 1, 0.96))
+    y = 0.01
+    for t in reversed(lines):
+        fig.text(0.01, y, t[:240], fontsize=6.5)
+        y += 0.03
+    out = os.path.join(d, f"paired_{study}.png")
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    print(out)
 
 
 def main():

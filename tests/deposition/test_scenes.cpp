@@ -111,6 +111,36 @@ TEST_CASE("2D pile: source_bottom moves the pouring region to the asked height, 
   CHECK_THROWS_WITH_AS(make_pile_3d(bad), doctest::Contains("2D knob"), grainline::Error);
 }
 
+TEST_CASE("scenes: the engine knobs of SceneCommon reach the simulation's options (2D and 3D piles)") {
+  // The paired neighbour-search study (docs/speed-accuracy.md, section 5) sets them here.
+  PileConfig c;
+  c.particles = 1000;
+  c.source = PileSource::narrow_b;
+  {
+    const auto dep = make_pile_2d(c);  // defaults: those of SimulationOptions
+    CHECK(dep.sim.options().free_flight == SimulationOptions<2>{}.free_flight);
+    CHECK(dep.sim.options().sort_every_rebuilds == SimulationOptions<2>{}.sort_every_rebuilds);
+  }
+  c.free_flight = false;
+  c.sort_every_rebuilds = 0;
+  c.skin = 0.4;
+  c.neighbor = NeighborMethod::kd_tree;
+  c.sleep.enabled = true;
+  c.sleep.speed = 3e-3;
+  const auto d2 = make_pile_2d(c);
+  CHECK_FALSE(d2.sim.options().free_flight);
+  CHECK(d2.sim.options().sort_every_rebuilds == 0);
+  CHECK(d2.sim.options().skin == doctest::Approx(0.4 * c.d).epsilon(1e-15));
+  CHECK(d2.sim.options().neighbor == NeighborMethod::kd_tree);
+  CHECK(d2.sim.options().sleep.enabled);
+  CHECK(d2.sim.options().sleep.speed == 3e-3);
+  c.sort_every_rebuilds = 7;
+  c.source = PileSource::narrow_a;  // (b) is a 2D protocol
+  const auto d3 = make_pile_3d(c);
+  CHECK_FALSE(d3.sim.options().free_flight);
+  CHECK(d3.sim.options().sort_every_rebuilds == 7);
+}
+
 TEST_CASE("2D silo: the fill height matches N, the width and a packing fraction of 0.82 +- 10 %") {
   SiloConfig c;
   c.width = 10;
