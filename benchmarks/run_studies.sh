@@ -29,7 +29,8 @@ for s in "${studies[@]}"; do
   echo "== $s: $((SECONDS - t0)) s"
 done
 # The paired studies (issue 19): resumable, one file per pile under $out/paired/runs_600/;
-# --quick: 4 seeds (about 6-8 CPU minutes), --full: 12 seeds (the committed charts have 14).
+# time step, stiffness, sleep and neighbour search (the last two ~90 CPU s per seed);
+# --quick: 4 seeds (about 12 CPU minutes), --full: 12 seeds (the committed charts have 14).
 t0=$SECONDS
 paired_seeds=4
 [ "$size" = --full ] && paired_seeds=12
@@ -38,5 +39,5 @@ echo "== paired studies: $((SECONDS - t0)) s"
 echo "== all studies: $((SECONDS - start)) s"
 py=/usr/bin/python3
 [ -x "$py" ] || py=python3
-"$py" "$root/scripts/paired_stats.py" "$out/paired" | tee "$out/paired/paired_600.txt"
+"$py" "$root/scripts/paired_stats.py" "$out/paired" --markdown | tee "$out/paired/paired_600.txt"
 "$py" "$root/scripts/plot_studies.py" "$out"

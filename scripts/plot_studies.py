@@ -355,7 +355,7 @@ def plot_paired(d):
 
 
 NOW_DEFAULT = "sleep_off"  # today's defaults (free flight on), poured again in the sleep study
-PAIRED_LABELS = {"sleep_off": "defaults (ff on)", "sleep_default": "sleep, default thr.", "sleep_loose": "sleep, loose",
+PAIRED_LABELS = {"sleep_off": "defaults now (sleep_off)", "sleep_default": "sleep, default thr.", "sleep_loose": "sleep, loose",
                  "sleep_vloose": "sleep, very loose", "sort0": "sort never"}
 
 
@@ -424,6 +424,12 @@ def plot_paired_knob(d, study, rs, ident):
     a.tick_params(labelsize=7)
     for a, (o, label) in zip(axes[1:], PAIRED_OBS):
         plot_paired_panel(a, sel, o, label, NOW_DEFAULT, xscale="linear")
+        # Settings bit-identical to the reference on every seed: difference 0 exactly, at their cost.
+        for r in ident:
+            if r.get("study") == study and r["against"] == "vv_N50" and 0 < int(r["seeds"]) == int(r["identical"]):
+                a.plot([num(r, "cpu_s")], [0], "s", color="C2", mfc="none", ms=7)
+                a.annotate(r["setting"] + " (bits)", (num(r, "cpu_s"), 0), fontsize=5, color="C2", xytext=(2, -8),
+                           textcoords="offset points")
     cpu_def = num(head[NOW_DEFAULT], "cpu_s") if NOW_DEFAULT in head else math.nan
     others = [s_ for s_ in settings if s_ != NOW_DEFAULT]
     verdicts = [f"{s_} {num(head[s_], 'cpu_s') / cpu_def:.2f}x CPU: {knob_status(sel, s_).split(' (')[0]} | "
@@ -433,9 +439,10 @@ def plot_paired_knob(d, study, rs, ident):
              "; ".join(verdicts[:half]), "   " + "; ".join(verdicts[half:])]
     lines += [paired_verdict(sel, s_) for s_ in settings]
     if study == "neighbor":
-        lines.append("bit-identical: " + "; ".join(
-            f"{r['setting']} = {r['against']} on {r['identical']}/{r['seeds']} seeds ({num(r, 'cpu_s'):.2f} vs "
-            f"{num(r, 'cpu_s_against'):.2f} CPU s)" for r in ident if r.get("study") == study))
+        idl = [f"{r['setting']} = {r['against']} on {r['identical']}/{r['seeds']} seeds ({num(r, 'cpu_s'):.2f} vs "
+               f"{num(r, 'cpu_s_against'):.2f} CPU s)" for r in ident if r.get("study") == study]
+        lines.append("bit-identical (all pile columns): " + "; ".join(idl[:3]))
+        lines.append("   " + "; ".join(idl[3:]))
     else:
         lines.append("rest phase (0.2 s): " + "; ".join(
             f"{s_} {num(head[s_], 'rest_cpu_s'):.2f} CPU s ({100 * num(head[s_], 'asleep_fraction'):.0f} % asleep)"
