@@ -170,6 +170,15 @@ def mean_of(rs, col):
     return mean(xs) if xs else float("nan")
 
 
+def cpu_ratio(runs, setting, against=None, col="cpu_s"):
+    """Paired cost: mean over seeds of CPU(setting) / CPU(against) (default: today's defaults,
+    run in the same session), and its SE."""
+    A, B = runs.get(setting, {}), runs.get(against or NOW_REF, {})
+    q = [fnum(A[s], col) / fnum(B[s], col) for s in sorted(A) if s in B and ok(A[s]) and ok(B[s])]
+    q = [x for x in q if math.isfinite(x)]
+    return (mean(q) if q else float("nan")), (sd(q) / math.sqrt(len(q)) if len(q) > 1 else float("nan"))
+
+
 def identity(runs, setting, other):
     """Seeds where `setting` and `other` both ran, and on how many every pile column is equal."""
     A, B = runs.get(setting, {}), runs.get(other, {})
@@ -182,7 +191,9 @@ def identity(runs, setting, other):
             same += 1
         elif not first_diff:
             first_diff = "seed %d: %s" % (s, " ".join(diff[:4]))
+    ratio, ratio_se = cpu_ratio(runs, setting)
     return dict(setting=setting, against=other, seeds=len(seeds), identical=same, first_difference=first_diff,
+                cpu_ratio_now=ratio, cpu_ratio_now_se=ratio_se,
                 cpu_s=mean_of([A[s] for s in seeds], "cpu_s"), cpu_s_against=mean_of([B[s] for s in seeds], "cpu_s"),
                 rebuilds=mean_of([A[s] for s in seeds], "rebuilds"),
                 rebuilds_against=mean_of([B[s] for s in seeds], "rebuilds"))
@@ -200,7 +211,10 @@ def compare(runs, setting, ref, study=""):
     cpu_r = [float(R[s]["cpu_s"]) for s in seeds if ok(R[s])]
     ok_a = [A[s] for s in seeds if ok(A[s])]
     now = runs.get(NOW_REF, {})
-    base = dict(study=study, setting=setting, reference=ref, n=len(pairs), failed=failed, same_sequence=same_seq,
+    ratio, ratio_se = cpu_ratio(runs, setting) if NOW_REF in runs else (float("nan"), float("nan"))
+    rest, rest_se = cpu_ratio(runs, setting, col="rest_cpu_s") if NOW_REF in runs else (float("nan"), float("nan"))
+    base = dict(study=study, setting=setting, cpu_ratio_now=ratio, cpu_ratio_now_se=ratio_se,
+                rest_ratio_now=rest, rest_ratio_now_se=rest_se, reference=ref, n=len(pairs), failed=failed, same_sequence=same_seq,
                 cpu_s=mean(cpu_a) if cpu_a else float("nan"), cpu_s_ref=mean(cpu_r) if cpu_r else float("nan"),
                 rebuilds=mean_of(ok_a, "rebuilds"), rest_cpu_s=mean_of(ok_a, "rest_cpu_s"),
                 rest_cpu_s_off=mean_of([now[s] for s in seeds if s in now and ok(now[s])], "rest_cpu_s"),
@@ -269,7 +283,8 @@ def main():
             judged.add(key)
             rows += compare(runs, r["setting"], r["against"], r["study"])
     cols = ["study", "setting", "reference", "observable", "n", "failed", "same_sequence", "cpu_s", "cpu_s_ref",
-            "rebuilds", "rest_cpu_s", "rest_cpu_s_off", "asleep_fraction", "tolerance", "ref_mean", "delta", "se",
+            "cpu_ratio_now", "cpu_ratio_now_se", "rebuilds", "rest_cpu_s", "rest_cpu_s_off", "rest_ratio_now",
+            "rest_ratio_now_se", "asleep_fraction", "tolerance", "ref_mean", "delta", "se",
             "se_unpaired", "correlation", "verdict", "seeds_needed", "first_error"]
     path = os.path.join(d, "paired_%s.csv" % particles)
     with open(path, "w", newline="") as f:
@@ -279,7 +294,8 @@ def main():
             w.writerow(r)
     if ident:
         ipath = os.path.join(d, "paired_%s_identity.csv" % particles)
-        icols = ["study", "setting", "against", "seeds", "identical", "cpu_s", "cpu_s_against", "rebuilds",
+        icols = ["study", "setting", "against", "seeds", "identical", "cpu_s", "cpu_s_against", "cpu_ratio_now",
+                 "cpu_ratio_now_se", "rebuilds",
                  "rebuilds_against", "first_difference"]
         with open(ipath, "w", newline="") as f:
             w = csv.DictWriter(f, fieldnames=icols, extrasaction="ignore")
@@ -288,8 +304,10 @@ def main():
                 w.writerow(r)
         print("== identity checks (every pile column but the name, CPU and rebuilds):")
         for r in ident:
-            print("  %-15s = %-9s identical on %2d of %2d seeds; CPU %.2f s/pile (%.2f), rebuilds %.0f (%.0f)%s" % (
-                r["setting"], r["against"], r["identical"], r["seeds"], r["cpu_s"], r["cpu_s_against"], r["rebuilds"],
+            print("  %-15s = %-9s identical on %2d of %2d seeds; CPU %.2f s/pile (%.2f; %.3f +- %.3f x %s), "
+                  "rebuilds %.0f (%.0f)%s" % (
+                r["setting"], r["against"], r["identical"], r["seeds"], r["cpu_s"], r["cpu_s_against"],
+                r["cpu_ratio_now"], r["cpu_ratio_now_se"], NOW_REF, r["rebuilds"],
                 r["rebuilds_against"], ("; first difference " + r["first_difference"]) if r["first_difference"] else ""))
         print("wrote", ipath)
     last = None
@@ -297,11 +315,14 @@ def main():
         if (r["study"], r["setting"]) != last:
             last = (r["study"], r["setting"])
             extra = ""
+            if math.isfinite(r["cpu_ratio_now"]) and r["setting"] != NOW_REF:
+                extra += ", CPU %.3f +- %.3f x %s" % (r["cpu_ratio_now"], r["cpu_ratio_now_se"], NOW_REF)
             if math.isfinite(r["rebuilds"]):
                 extra += ", rebuilds %.0f" % r["rebuilds"]
             if math.isfinite(r["rest_cpu_s"]):
-                extra += ", rest phase %.2f CPU s (sleep off %.2f), %.0f %% asleep" % (
-                    r["rest_cpu_s"], r["rest_cpu_s_off"], 100 * r["asleep_fraction"])
+                extra += ", rest phase %.2f CPU s (sleep off %.2f; %.3f +- %.3f x), %.0f %% asleep" % (
+                    r["rest_cpu_s"], r["rest_cpu_s_off"], r["rest_ratio_now"], r["rest_ratio_now_se"],
+                    100 * r["asleep_fraction"])
             print("\n== [%s] %s vs %s: n = %d pairs (%d failed), same sequence %d, CPU %.2f s/pile (ref %.2f)%s%s" % (
                 r["study"], r["setting"], r["reference"], r["n"], r["failed"], r["same_sequence"], r["cpu_s"],
                 r["cpu_s_ref"], extra,

@@ -430,25 +430,28 @@ def plot_paired_knob(d, study, rs, ident):
                 a.plot([num(r, "cpu_s")], [0], "s", color="C2", mfc="none", ms=7)
                 a.annotate(r["setting"] + " (bits)", (num(r, "cpu_s"), 0), fontsize=5, color="C2", xytext=(2, -8),
                            textcoords="offset points")
-    cpu_def = num(head[NOW_DEFAULT], "cpu_s") if NOW_DEFAULT in head else math.nan
     others = [s_ for s_ in settings if s_ != NOW_DEFAULT]
-    verdicts = [f"{s_} {num(head[s_], 'cpu_s') / cpu_def:.2f}x CPU: {knob_status(sel, s_).split(' (')[0]} | "
+    verdicts = [f"{s_} {num(head[s_], 'cpu_ratio_now'):.2f} +- {num(head[s_], 'cpu_ratio_now_se'):.2f}x CPU: "
+                f"{knob_status(sel, s_).split(' (')[0]} | "
                 f"{knob_status(now, s_).split(' (')[0]}" for s_ in others]
     half = (len(verdicts) + 1) // 2
-    lines = ["VERDICT (against vv_N50 | against today's defaults; CPU relative to today's defaults): " +
+    lines = ["VERDICT (against vv_N50 | against today's defaults; CPU paired against today's defaults): " +
              "; ".join(verdicts[:half]), "   " + "; ".join(verdicts[half:])]
     lines += [paired_verdict(sel, s_) for s_ in settings]
     if study == "neighbor":
-        idl = [f"{r['setting']} = {r['against']} on {r['identical']}/{r['seeds']} seeds ({num(r, 'cpu_s'):.2f} vs "
-               f"{num(r, 'cpu_s_against'):.2f} CPU s)" for r in ident if r.get("study") == study]
+        idl = [f"{r['setting']} = {r['against']} on {r['identical']}/{r['seeds']} seeds ({num(r, 'cpu_s'):.2f} s, "
+               f"{num(r, 'cpu_ratio_now'):.2f} +- {num(r, 'cpu_ratio_now_se'):.2f}x defaults)" for r in ident
+               if r.get("study") == study and r["setting"] != NOW_DEFAULT]
         lines.append("bit-identical (all pile columns): " + "; ".join(idl[:3]))
         lines.append("   " + "; ".join(idl[3:]))
     else:
         lines.append("rest phase (0.2 s): " + "; ".join(
-            f"{s_} {num(head[s_], 'rest_cpu_s'):.2f} CPU s ({100 * num(head[s_], 'asleep_fraction'):.0f} % asleep)"
-            for s_ in settings) + "; " + "; ".join(
+            f"{s_} {num(head[s_], 'rest_cpu_s'):.2f} CPU s = {num(head[s_], 'rest_ratio_now'):.2f} +- "
+            f"{num(head[s_], 'rest_ratio_now_se'):.2f}x ({100 * num(head[s_], 'asleep_fraction'):.0f} % asleep)"
+            for s_ in settings))
+        lines.append("bit-identical (all pile columns): " + "; ".join(
             f"{r['setting']} = {r['against']} on {r['identical']}/{r['seeds']} seeds" for r in ident
-            if r.get("study") == study))
+            if r.get("study") == study) + " (the vv_N50 runs predate free flight: the cell sort fires at other steps)")
     title = {"sleep": "skipping settled work (SleepOptions)", "neighbor": "neighbour search: skin, cell sort, "
              "k-d tree, free flight"}[study]
     fig.suptitle(f"Paired study: {title}, against vv_N50 (defaults, run before free flight); 2D narrow-source (b) "
