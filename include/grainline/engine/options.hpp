@@ -23,8 +23,9 @@ inline const char* to_string(NeighborMethod m) {
 /// the law without the batch gather. The energy ledger always runs one at a time.
 enum class ContactBatching : std::uint8_t { simd, scalar };
 
-/// Skipping settled work (off by default: it changes the result a little, and by how
-/// much is measured in docs/speed-accuracy.md). A mobile particle that has been quiet
+/// Skipping settled work (off by default: in the paired study of docs/speed-accuracy.md,
+/// section 4, it made a 600-grain pour 1.4-1.6x dearer and saved at most 9 % at rest,
+/// with no pile observable changed beyond the noise of 14 pairs). A mobile particle that has been quiet
 /// (|v| and R|w| below `speed`) for `quiet_time`, while all its contact partners were
 /// quiet too, goes to sleep: it is held still, and a contact between two sleepers (or a
 /// sleeper and a fixed particle) keeps the force it had instead of being evaluated. Only a
