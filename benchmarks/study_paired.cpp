@@ -4,7 +4,7 @@
 // CSV file per finished run, skipped when present, so the study resumes where it stopped.
 // scripts/paired_stats.py forms the paired differences and their standard errors.
 //
-//   study_paired --study timestep|stiffness|sleep|neighbor|contact [--seeds S] [--particles N] [--out DIR]
+//   study_paired --study timestep|stiffness|sleep|neighbor|analysis|contact [--seeds S] [--particles N] [--out DIR]
 //                [--only SETTING]
 //
 // timestep:  velocity Verlet at dt = t_c/N, N in {5, 10, 20, 50, 100, 200} (reference 200),
@@ -21,6 +21,10 @@
 //            k-d tree and free flight off at 0.1 d_p, with the sort (every 50 rebuilds) and
 //            without it, which are exact (identity checks: see PROTOCOL.md, amendment of
 //            2026-12-17 11:17). Reference for both: "vv_N50" (the defaults).
+// analysis:  the default pile of each seed poured again ("analysis_pile", which must equal
+//            sleep_off) and its contact lines computed at every streamline step / scheme and
+//            field cell size (PROTOCOL.md, amendment of 11:58): one file analysis_s<seed>.csv
+//            with a row per setting (perfect pairing: the same pile).
 // contact:   head-on restitution and contact time against the closed forms, and the energy
 //            ledger of a 100-grain drop, for every integrator and N (deterministic, no seeds).
 //
@@ -33,13 +37,16 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "../tests/support/collisions.hpp"
+#include "grainline/analysis/field.hpp"
 #include "grainline/analysis/random_walk.hpp"
+#include "grainline/analysis/streamline.hpp"
 #include "grainline/integrate/gear.hpp"
 #include "support/study_piles.hpp"
 
@@ -115,7 +122,7 @@ std::vector<Setting> settings_for(const std::string& study) {
       s.back().sort_every = sort;
     }
   } else {
-    program::usage_fail("--study ", study, " (timestep, stiffness, sleep, neighbor or contact)");
+    program::usage_fail("--study ", study, " (timestep, stiffness, sleep, neighbor, analysis or contact)");
   }
   return s;
 }
@@ -157,8 +164,11 @@ const char* k_header =
     "core_packing,coordination,coordination_nr,fabric_anisotropy,fabric_angle_deg,fabric_nyy,r_tilt_deg,"
     "rw_stranded_fraction,profile_x_dp,profile_dem,profile_rw,rebuilds,rest_cpu_s,asleep\n";
 
+// Called with the pile at the end of the pour and settle (the analysis study).
+using PileHook = std::function<void(const analysis::ContactNetwork<2>&, double base_top)>;
+
 template <class Law, class Stepper>
-void run_pile(const Setting& st, int seed, int particles, const std::string& path) {
+void run_pile(const Setting& st, int seed, int particles, const std::string& path, const PileHook& hook = {}) {
   deposition::PileConfig c;
   c.particles = static_cast<std::uint64_t>(particles);
   c.steps_per_collision = st.n;
@@ -280,6 +290,7 @@ void run_pile(const Setting& st, int seed, int particles, const std::string& pat
   }
   f.close();
   std::filesystem::rename(path + ".tmp", path);
+  if (ok && hook) hook(net, base_top);
   std::printf("  %-14s seed %3d: %s cpu %.1f s, steps %llu, rebuilds %llu%s%s\n", st.name.c_str(), seed,
               ok ? "ok" : "FAILED", cpu, static_cast<unsigned long long>(steps),
               static_cast<unsigned long long>(rebuilds),
@@ -293,6 +304,88 @@ void run_setting(const Setting& st, int seed, int particles, const std::string& 
   if (st.stepper == "euler") return run_pile<contact::HookeHistory, integrate::SymplecticEuler>(st, seed, particles, path);
   if (st.stepper == "gear") return run_pile<contact::HookeHistory, integrate::Gear<2>>(st, seed, particles, path);
   run_pile<contact::HookeHistory, integrate::VelocityVerlet>(st, seed, particles, path);
+}
+
+// ---- analysis knobs: contact lines of one pile at every streamline step and cell size
+struct AnalysisSetting {
+  std::string name;
+  double cell_dp;     // field cell, d_p
+  double step_cells;  // streamline step, cells
+  analysis::Scheme scheme;
+};
+
+std::vector<AnalysisSetting> analysis_settings() {
+  using analysis::Scheme;
+  return {{"rk4_h0.05", 1, 0.05, Scheme::rk4}, {"rk4_h0.1", 1, 0.1, Scheme::rk4},  {"rk4_h0.2", 1, 0.2, Scheme::rk4},
+          {"rk4_h0.5", 1, 0.5, Scheme::rk4},   {"rk4_h1", 1, 1.0, Scheme::rk4},    {"rk2_h0.2", 1, 0.2, Scheme::rk2},
+          {"euler_h0.2", 1, 0.2, Scheme::euler}, {"cell1", 1, 0.2, Scheme::rk4},  {"cell0.5", 0.5, 0.2, Scheme::rk4},
+          {"cell2", 2, 0.2, Scheme::rk4},       {"cell3.5", 3.5, 0.2, Scheme::rk4}};
+}
+
+struct LineStats {
+  std::size_t lines = 0, used = 0;
+  double reach = NAN, tilt = NAN, drift = NAN, length = NAN;
+};
+
+// Bins R on square cells of `cell` (edges at x = 0 and the base top, covering the bulk),
+// traces one contact line per column from the top valid cell, and summarises the lines.
+LineStats contact_lines(const analysis::ContactNetwork<2>& net, std::span<const Vec2> R, double base_top,
+                        const AnalysisSetting& a) {
+  const double d = k_paper_diameter, cell = a.cell_dp * d;
+  Vec2 lo(INFINITY, base_top), hi(-INFINITY, base_top);
+  for (std::size_t i = 0; i < net.size(); ++i)
+    if (net.role[i] == Role::bulk) lo.x() = std::min(lo.x(), net.position[i].x()), hi = hi.cwiseMax(net.position[i]);
+  const auto grid = analysis::Grid<2>::covering(lo, hi, Vec2(cell, cell), Vec2(0.0, base_top));
+  analysis::VectorField<analysis::Cartesian<2>> field(grid, analysis::Cartesian<2>{});
+  analysis::bin_vectors(field, net, R);
+  const analysis::GridSampler<2> sampler(field, 1);
+  const auto seeds = analysis::seeds_along_top(sampler, 1);
+  analysis::TraceOptions opt;
+  opt.scheme = a.scheme;
+  opt.step = a.step_cells * cell;
+  const auto set = analysis::trace_streamlines<2>(sampler, std::span<const Vec2>(seeds), opt);
+  LineStats out;
+  out.lines = set.lines.size();
+  double reach = 0, tilt = 0, drift = 0, length = 0;
+  for (const auto& l : set.lines) {
+    if (l.points.empty()) continue;
+    const Vec2 p0 = l.points.front(), pe = l.points.back();
+    if (pe.y() - base_top < 2 * d) reach += 1;
+    if (std::abs(p0.x()) <= cell || p0.y() - pe.y() < d) continue;
+    const double s = p0.x() > 0 ? 1.0 : -1.0;
+    tilt += std::atan2(s * (pe.x() - p0.x()), p0.y() - pe.y()) * 180 / k_pi;
+    drift += s * (pe.x() - p0.x()) / d;
+    length += l.length / d;
+    ++out.used;
+  }
+  if (out.lines) out.reach = reach / static_cast<double>(out.lines);
+  if (out.used) {
+    const double n = static_cast<double>(out.used);
+    out.tilt = tilt / n, out.drift = drift / n, out.length = length / n;
+  }
+  return out;
+}
+
+void analysis_rows(const analysis::ContactNetwork<2>& net, double base_top, int seed, const std::string& path) {
+  const auto R = analysis::contact_vectors(net);
+  std::ofstream f(path + ".tmp");
+  f << "setting,seed,cell_dp,step_cells,scheme,cpu_s,lines,used,reach_fraction,tilt_deg,drift_dp,length_dp\n";
+  f.precision(10);
+  for (const auto& a : analysis_settings()) {
+    LineStats r;
+    int reps = 0;
+    const double t0 = cpu_seconds();
+    do {  // repeated until >= 0.05 CPU s, so that the clock resolves it
+      r = contact_lines(net, std::span<const Vec2>(R.r), base_top, a);
+      ++reps;
+    } while (cpu_seconds() - t0 < 0.05);
+    const double cpu = (cpu_seconds() - t0) / reps;
+    const char* scheme = a.scheme == analysis::Scheme::rk4 ? "rk4" : (a.scheme == analysis::Scheme::rk2 ? "rk2" : "euler");
+    f << a.name << ',' << seed << ',' << a.cell_dp << ',' << a.step_cells << ',' << scheme << ',' << cpu << ','
+      << r.lines << ',' << r.used << ',' << r.reach << ',' << r.tilt << ',' << r.drift << ',' << r.length << '\n';
+  }
+  f.close();
+  std::filesystem::rename(path + ".tmp", path);
 }
 
 // ---- contact-level: head-on and the drop's ledger (deterministic)
@@ -369,6 +462,19 @@ static int main_body(int argc, char** argv) {
       contact_row<integrate::VelocityVerlet>(f, "velocity-verlet", n);
       contact_row<integrate::SymplecticEuler>(f, "symplectic-euler", n);
       contact_row<integrate::Gear<2>>(f, "gear-pc5", n);
+    }
+    return 0;
+  }
+  if (study == "analysis") {
+    const std::string dir = out + "/runs_" + std::to_string(particles);
+    std::filesystem::create_directories(dir);
+    Setting pile{"analysis_pile", "vv", "hooke", 50};  // today's defaults, as sleep_off
+    for (int s = 1; s <= seeds; ++s) {
+      const std::string path = dir + "/analysis_s" + std::to_string(s) + ".csv";
+      if (std::filesystem::exists(path)) continue;
+      run_pile<contact::HookeHistory, integrate::VelocityVerlet>(
+          pile, s, particles, dir + "/analysis_pile_s" + std::to_string(s) + ".csv",
+          [&](const analysis::ContactNetwork<2>& net, double base_top) { analysis_rows(net, base_top, s, path); });
     }
     return 0;
   }

@@ -17,6 +17,7 @@ import csv
 import glob
 import math
 import os
+import re
 import sys
 
 SCALARS = [  # (column, tolerance, label)
@@ -49,6 +50,15 @@ GROUPS = [("timestep", TIMESTEP_REF, TIMESTEP), ("stiffness", STIFF_REF, STIFF),
 IDENTITY = [("neighbor", "kd0.1", STIFF_REF), ("neighbor", "ffoff0.1", STIFF_REF), ("neighbor", "kd0.1", "ffoff0.1"),
             ("neighbor", "kd0.1_sort0", "sort0"), ("neighbor", "ffoff0.1_sort0", "sort0"),
             ("sleep", "sleep_off", STIFF_REF)]
+IDENTITY.append(("analysis", "analysis_pile", NOW_REF))
+# The analysis knobs (amendment of 11:58): one file per seed, a row per setting, all on the
+# same pile. (column, tolerance, label); settings against their reference.
+ANALYSIS_FILE = re.compile(r"analysis_s\d+\.csv")
+ANALYSIS_OBS = [("tilt_deg", 0.5, "contact-line tilt (deg)"), ("drift_dp", 0.25, "outward drift of the end (d_p)"),
+                ("length_dp", 0.5, "line length (d_p)"), ("reach_fraction", 0.05, "lines reaching the base")]
+ANALYSIS_GROUPS = [("analysis_step", "rk4_h0.05", ["rk4_h0.1", "rk4_h0.2", "rk4_h0.5", "rk4_h1", "rk2_h0.2",
+                                                  "euler_h0.2"]),
+                   ("analysis_cell", "cell1", ["cell0.5", "cell2", "cell3.5"])]
 # Columns that may differ between identical piles: the name, the cost and the rebuild count
 # (free flight and the skin rule rebuild at different steps).
 NOT_COMPARED = {"setting", "cpu_s", "rebuilds", "rest_cpu_s", "asleep"}
@@ -57,6 +67,8 @@ NOT_COMPARED = {"setting", "cpu_s", "rebuilds", "rest_cpu_s", "asleep"}
 def load(dirname):
     runs = {}
     for path in glob.glob(os.path.join(dirname, "*_s*.csv")):
+        if ANALYSIS_FILE.fullmatch(os.path.basename(path)):
+            continue  # the analysis study's rows (load_analysis)
         with open(path) as f:
             rows = list(csv.DictReader(f))
         if not rows:
@@ -155,6 +167,40 @@ def profile_distance(pairs, col):
     mj = mean(jk)
     se = math.sqrt((n - 1) / n * sum((x - mj) ** 2 for x in jk))
     return raw, se, floor, debiased
+
+
+def load_analysis(dirname):
+    """{setting: {seed: row}} from DIR/analysis_s<seed>.csv."""
+    out = {}
+    for path in glob.glob(os.path.join(dirname, "analysis_s*.csv")):
+        if not ANALYSIS_FILE.fullmatch(os.path.basename(path)):
+            continue
+        with open(path) as f:
+            for r in csv.DictReader(f):
+                out.setdefault(r["setting"], {})[int(r["seed"])] = r
+    return out
+
+
+def compare_analysis(an, study, setting, ref):
+    A, R = an.get(setting, {}), an.get(ref, {})
+    seeds = sorted(s for s in A if s in R)
+    cpu = [fnum(A[s], "cpu_s") for s in seeds]
+    cpu_r = [fnum(R[s], "cpu_s") for s in seeds]
+    out = []
+    for col, tol, label in ANALYSIS_OBS:
+        keep = [(fnum(A[s], col), fnum(R[s], col)) for s in seeds]
+        keep = [(x, y) for x, y in keep if math.isfinite(x) and math.isfinite(y)]
+        d = [x - y for x, y in keep]
+        n = len(d)
+        delta = mean(d) if n else float("nan")
+        se = sd(d) / math.sqrt(n) if n > 1 else float("nan")
+        out.append(dict(study=study, setting=setting, reference=ref, observable=col, label=label, n=n,
+                        seeds=len(seeds), cpu_s=mean(cpu) if cpu else float("nan"),
+                        cpu_s_ref=mean(cpu_r) if cpu_r else float("nan"),
+                        lines=mean_of([A[s] for s in seeds], "lines"), used=mean_of([A[s] for s in seeds], "used"),
+                        tolerance=tol, ref_mean=mean([y for _, y in keep]) if n else float("nan"), delta=delta, se=se,
+                        verdict=verdict(delta, se, tol, n), seeds_needed=seeds_needed(n, delta, se, tol)))
+    return out
 
 
 def fnum(r, col):
@@ -282,6 +328,31 @@ def main():
         if r["identical"] < r["seeds"] and key not in judged and r["against"] in (STIFF_REF, NOW_REF):
             judged.add(key)
             rows += compare(runs, r["setting"], r["against"], r["study"])
+    an = load_analysis(os.path.join(d, "runs_" + particles))
+    if an:
+        arows = []
+        for study, ref, settings in ANALYSIS_GROUPS:
+            for s in settings:
+                if s in an and ref in an:
+                    arows += compare_analysis(an, study, s, ref)
+        apath = os.path.join(d, "paired_%s_analysis.csv" % particles)
+        acols = ["study", "setting", "reference", "observable", "label", "n", "seeds", "cpu_s", "cpu_s_ref", "lines", "used",
+                 "tolerance", "ref_mean", "delta", "se", "verdict", "seeds_needed"]
+        with open(apath, "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=acols, extrasaction="ignore")
+            w.writeheader()
+            for r in arows:
+                w.writerow(r)
+        last = None
+        for r in arows:
+            if r["setting"] != last:
+                last = r["setting"]
+                print("\n== [%s] %s vs %s: %d piles, analysis CPU %.3g ms/pile (ref %.3g), %.0f lines (%.0f used)" % (
+                    r["study"], r["setting"], r["reference"], r["seeds"], 1e3 * r["cpu_s"], 1e3 * r["cpu_s_ref"],
+                    r["lines"], r["used"]))
+            print("  %-32s n %2d  delta %+10.4g  SE %9.3g  tol %-5g %s" % (r["label"], r["n"], r["delta"], r["se"],
+                                                                          r["tolerance"], r["verdict"]))
+        print("wrote", apath)
     cols = ["study", "setting", "reference", "observable", "n", "failed", "same_sequence", "cpu_s", "cpu_s_ref",
             "cpu_ratio_now", "cpu_ratio_now_se", "rebuilds", "rest_cpu_s", "rest_cpu_s_off", "rest_ratio_now",
             "rest_ratio_now_se", "asleep_fraction", "tolerance", "ref_mean", "delta", "se",

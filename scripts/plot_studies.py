@@ -352,6 +352,71 @@ def plot_paired(d):
     for study in ("sleep", "neighbor"):
         if any(r.get("study") == study for r in rs):
             plot_paired_knob(d, study, rs, ident)
+    an_path = os.path.join(pdir, "paired_600_analysis.csv")
+    if os.path.exists(an_path):
+        plot_paired_analysis(d, rows(an_path), [r for r in ident if r.get("study") == "analysis"])
+
+
+def plot_paired_analysis(d, rs, ident):
+    """The analysis knobs on one pile per seed: streamline step/scheme against RK4 at 0.05 cell, and
+    the field cell size against 1 d_p, on the analysis CPU per pile."""
+    obs = []
+    for r in rs:
+        if r["observable"] not in [o for o, _ in obs]:
+            obs.append((r["observable"], r["label"]))
+    fig, axes = plt.subplots(1, len(obs), figsize=(4.2 * len(obs), 4.6))
+    for a, (o, label) in zip(axes, obs):
+        sel = [r for r in rs if r["observable"] == o]
+        tol = num(sel[0], "tolerance")
+        a.axhspan(-tol, tol, color="0.9", zorder=0)
+        a.axhline(0, color="0.5", lw=0.8)
+        for r in sel:
+            x, y, se = 1e3 * num(r, "cpu_s"), num(r, "delta"), num(r, "se")
+            if not math.isfinite(y):
+                a.annotate(f"{r['setting']}: no lines used", (0.02, 0.02 + 0.06 * ("cell" in r["setting"])),
+                           xycoords="axes fraction", fontsize=6, color="C3")
+                continue
+            step = r["study"] == "analysis_step"
+            default = r["setting"] == "rk4_h0.2"
+            a.errorbar([x], [y], yerr=[2 * se if math.isfinite(se) else 0], fmt="*" if default else ("o" if step else "s"),
+                       color="C3" if default else ("C0" if step else "C1"), ms=10 if default else 5, capsize=2)
+            a.annotate(r["setting"], (x, y), fontsize=6, xytext=(3, 3), textcoords="offset points")
+        for ref, col in (("rk4_h0.05", "C0"), ("cell1", "C1")):
+            m = [r for r in sel if r["reference"] == ref]
+            if m:
+                a.plot([1e3 * num(m[0], "cpu_s_ref")], [0], "D", color=col, mfc="none", ms=7)
+        a.set_xscale("log")
+        a.set_xlabel("analysis CPU ms per pile (bin + trace)", fontsize=7)
+        a.set_title(label + " (paired diff. +- 2 SE)", fontsize=8)
+        a.tick_params(labelsize=7)
+        a.grid(alpha=0.3)
+    settings = []
+    for r in rs:
+        if r["setting"] not in settings:
+            settings.append(r["setting"])
+    lines = []
+    for s_ in settings:
+        sel = [r for r in rs if r["setting"] == s_]
+        beyond = [r["observable"] for r in sel if "beyond" in r["verdict"]]
+        within = [r["observable"] for r in sel if "within" in r["verdict"]]
+        res = [r["observable"] for r in sel if "resolved" in r["verdict"]]
+        st = "REJECTED" if beyond else ("accepted" if len(within) == len(sel) else "undecided")
+        lines.append(f"{s_} vs {sel[0]['reference']} (n = {sel[0]['n']}, {1e3 * num(sel[0], 'cpu_s'):.2f} ms): {st}; "
+                     f"within: {', '.join(within) or '-'}; beyond: {', '.join(beyond) or '-'}; "
+                     f"resolved: {', '.join(res) or '-'}")
+    text = ["VERDICT per setting:"] + lines + [
+        f"the analysed pile = {r['against']} on {r['identical']}/{r['seeds']} seeds (all pile columns)" for r in ident]
+    fig.suptitle("Paired study: analysis knobs on the same 600-grain piles (contact lines of one pile): step/scheme "
+                 "against RK4 at 0.05 cell (blue), cell size against 1 d_p (orange); star = library default", fontsize=9)
+    fig.tight_layout(rect=(0, 0.028 * len(text) + 0.02, 1, 0.94))
+    y = 0.01
+    for t in reversed(text):
+        fig.text(0.01, y, t[:260], fontsize=6.5)
+        y += 0.028
+    out = os.path.join(d, "paired_analysis.png")
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    print(out)
 
 
 NOW_DEFAULT = "sleep_off"  # today's defaults (free flight on), poured again in the sleep study
