@@ -253,7 +253,7 @@ def paired_verdict(sel, setting):
     return out
 
 
-def plot_paired_panel(ax, sel, obs, label, default):
+def plot_paired_panel(ax, sel, obs, label, default, xscale="log"):
     rs = [r for r in sel if r["observable"] == obs and num(r, "n") > 0]
     tol = num(rs[0], "tolerance") if rs else math.nan
     if math.isfinite(tol):
@@ -268,12 +268,13 @@ def plot_paired_panel(ax, sel, obs, label, default):
         col = "C3" if st == default else ("C2" if st.startswith("gear") else ("C1" if st.startswith("euler") else "C0"))
         ax.errorbar([x], [y], yerr=[2 * se if math.isfinite(se) else 0], fmt=mk, color=col, ms=10 if st == default else 5,
                     capsize=2)
-        ax.annotate(st.replace("vv_", "").replace("_N", " N"), (x, y), fontsize=6, xytext=(3, 3),
+        ax.annotate(PAIRED_LABELS.get(st, st.replace("vv_", "").replace("_N", " N")), (x, y), fontsize=6, xytext=(3, 3),
                     textcoords="offset points")
         if obs.startswith("profile") and math.isfinite(num(r, "se_unpaired")):
             ax.plot([x], [num(r, "se_unpaired")], "_", color="0.3", ms=12)  # the noise-only expectation
-    ax.set_xscale("log")
-    ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+    ax.set_xscale(xscale)
+    if xscale == "log":
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     ax.set_xlabel("CPU s per pile", fontsize=7)
     if obs.startswith("profile"):
         ax.set_title(label + ": distance +- 2 SE (bar: noise floor)", fontsize=8)
@@ -293,7 +294,7 @@ def plot_paired(d):
     for study, ref, default, title in (
             ("timestep", "vv_N200", "vv_N50", "time step and integrator, paired against velocity Verlet at t_c/200"),
             ("stiffness", "vv_N50", None, "stiffness, friction, Hertz, paired against the default (k_n = 1e5, mu = 0.5)")):
-        sel = [r for r in rs if r["reference"] == ref]
+        sel = [r for r in rs if r.get("study", study) == study and r["reference"] == ref]
         if not sel:
             continue
         fig, axes = plt.subplots(2, 5, figsize=(17, 7.5))
@@ -346,6 +347,189 @@ def plot_paired(d):
         fig.savefig(os.path.join(d, f"paired_{study}.png"), dpi=120)
         plt.close(fig)
         print(os.path.join(d, f"paired_{study}.png"))
+    ident_path = os.path.join(pdir, "paired_600_identity.csv")
+    ident = rows(ident_path) if os.path.exists(ident_path) else []
+    for study in ("sleep", "neighbor"):
+        if any(r.get("study") == study for r in rs):
+            plot_paired_knob(d, study, rs, ident)
+    an_path = os.path.join(pdir, "paired_600_analysis.csv")
+    if os.path.exists(an_path):
+        plot_paired_analysis(d, rows(an_path), [r for r in ident if r.get("study") == "analysis"])
+
+
+def plot_paired_analysis(d, rs, ident):
+    """The analysis knobs on one pile per seed: streamline step/scheme against RK4 at 0.05 cell, and
+    the field cell size against 1 d_p, on the analysis CPU per pile."""
+    obs = []
+    for r in rs:
+        if r["observable"] not in [o for o, _ in obs]:
+            obs.append((r["observable"], r["label"]))
+    fig, axes = plt.subplots(1, len(obs), figsize=(4.2 * len(obs), 4.6))
+    for a, (o, label) in zip(axes, obs):
+        sel = [r for r in rs if r["observable"] == o]
+        tol = num(sel[0], "tolerance")
+        a.axhspan(-tol, tol, color="0.9", zorder=0)
+        a.axhline(0, color="0.5", lw=0.8)
+        for r in sel:
+            x, y, se = 1e3 * num(r, "cpu_s"), num(r, "delta"), num(r, "se")
+            if not math.isfinite(y):
+                a.annotate(f"{r['setting']}: no lines used", (0.02, 0.02 + 0.06 * ("cell" in r["setting"])),
+                           xycoords="axes fraction", fontsize=6, color="C3")
+                continue
+            step = r["study"] == "analysis_step"
+            default = r["setting"] == "rk4_h0.2"
+            a.errorbar([x], [y], yerr=[2 * se if math.isfinite(se) else 0], fmt="*" if default else ("o" if step else "s"),
+                       color="C3" if default else ("C0" if step else "C1"), ms=10 if default else 5, capsize=2)
+            a.annotate(r["setting"], (x, y), fontsize=6, xytext=(3, 3), textcoords="offset points")
+        for ref, col in (("rk4_h0.05", "C0"), ("cell1", "C1")):
+            m = [r for r in sel if r["reference"] == ref]
+            if m:
+                a.plot([1e3 * num(m[0], "cpu_s_ref")], [0], "D", color=col, mfc="none", ms=7)
+        a.set_xscale("log")
+        a.set_xlabel("analysis CPU ms per pile (bin + trace)", fontsize=7)
+        a.set_title(label + " (paired diff. +- 2 SE)", fontsize=8)
+        a.tick_params(labelsize=7)
+        a.grid(alpha=0.3)
+    settings = []
+    for r in rs:
+        if r["setting"] not in settings:
+            settings.append(r["setting"])
+    lines = []
+    for s_ in settings:
+        sel = [r for r in rs if r["setting"] == s_]
+        beyond = [r["observable"] for r in sel if "beyond" in r["verdict"]]
+        within = [r["observable"] for r in sel if "within" in r["verdict"]]
+        res = [r["observable"] for r in sel if "resolved" in r["verdict"]]
+        st = "REJECTED" if beyond else ("accepted" if len(within) == len(sel) else "undecided")
+        lines.append(f"{s_} vs {sel[0]['reference']} (n = {sel[0]['n']}, {1e3 * num(sel[0], 'cpu_s'):.2f} ms): {st}; "
+                     f"within: {', '.join(within) or '-'}; beyond: {', '.join(beyond) or '-'}; "
+                     f"resolved: {', '.join(res) or '-'}")
+    text = ["VERDICT per setting:"] + lines + [
+        f"the analysed pile = {r['against']} on {r['identical']}/{r['seeds']} seeds (all pile columns)" for r in ident]
+    fig.suptitle("Paired study: analysis knobs on the same 600-grain piles (contact lines of one pile): step/scheme "
+                 "against RK4 at 0.05 cell (blue), cell size against 1 d_p (orange); star = library default", fontsize=9)
+    fig.tight_layout(rect=(0, 0.028 * len(text) + 0.02, 1, 0.94))
+    y = 0.01
+    for t in reversed(text):
+        fig.text(0.01, y, t[:260], fontsize=6.5)
+        y += 0.028
+    out = os.path.join(d, "paired_analysis.png")
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    print(out)
+
+
+NOW_DEFAULT = "sleep_off"  # today's defaults (free flight on), poured again in the sleep study
+PAIRED_LABELS = {"sleep_off": "defaults now (sleep_off)", "sleep_default": "sleep, default thr.", "sleep_loose": "sleep, loose",
+                 "sleep_vloose": "sleep, very loose", "sort0": "sort never"}
+
+
+def knob_status(sel, setting):
+    """accepted (every observable within tolerance), rejected (one beyond) or undecided, from the rows."""
+    rs = [r for r in sel if r["setting"] == setting]
+    if not rs or num(rs[0], "n") == 0:
+        return "no pairs"
+    beyond = [r["observable"] for r in rs if "beyond" in r["verdict"]]
+    within = [r for r in rs if "within" in r["verdict"]]
+    res = [r["observable"] for r in rs if "resolved" in r["verdict"]]
+    if beyond:
+        out = "REJECTED (beyond: " + ", ".join(beyond) + ")"
+    elif len(within) == len(rs):
+        out = "accepted (all within)"
+    else:
+        out = f"undecided ({len(within)}/{len(rs)} within)"
+    return out + ("; resolved: " + ", ".join(res) if res else "; nothing resolved")
+
+
+def plot_paired_knob(d, study, rs, ident):
+    """Sections 4-5: each setting against vv_N50 (primary reference) on the CPU-cost axis; the
+    first panel shows the cost side (sleep: the rest phase; neighbour: rebuilds) and the
+    settings that are bit-identical to another run."""
+    sel = [r for r in rs if r.get("study") == study]
+    now = [r for r in rs if r.get("study") == study + "_vs_now"]
+    settings = []
+    for r in sel:
+        if r["setting"] not in settings:
+            settings.append(r["setting"])
+    head = {r["setting"]: r for r in sel if r["observable"] == "phi_r_deg"}
+    fig, axes = plt.subplots(2, 5, figsize=(17, 7.5))
+    axes = axes.ravel()
+    a = axes[0]
+    if study == "sleep":
+        xs = list(range(len(settings)))
+        a.bar(xs, [num(head[s_], "rest_cpu_s") for s_ in settings], 0.6, color=["C3" if s_ == NOW_DEFAULT else "C0"
+                                                                              for s_ in settings])
+        for x, s_ in zip(xs, settings):
+            a.annotate(f"{100 * num(head[s_], 'asleep_fraction'):.0f} % asleep", (x, num(head[s_], "rest_cpu_s")),
+                       fontsize=6, ha="center", va="bottom")
+        a.set_xticks(xs)
+        a.set_xticklabels([PAIRED_LABELS.get(s_, s_) for s_ in settings], fontsize=6, rotation=20)
+        a.set_ylabel("CPU s per pile", fontsize=7)
+        a.set_title("cost of 0.2 s more at rest (pour: x axes)", fontsize=8)
+    else:
+        for r in sel:
+            if r["observable"] != "phi_r_deg":
+                continue
+            a.plot(num(r, "cpu_s"), num(r, "rebuilds"), "*" if r["setting"] == NOW_DEFAULT else "o",
+                   color="C3" if r["setting"] == NOW_DEFAULT else "C0")
+            a.annotate(PAIRED_LABELS.get(r["setting"], r["setting"]), (num(r, "cpu_s"), num(r, "rebuilds")), fontsize=6)
+        done = set()
+        for k, r in enumerate(r_ for r_ in ident if r_.get("study") == study and r_["setting"] != NOW_DEFAULT):
+            if r["setting"] in done:
+                continue
+            done.add(r["setting"])
+            a.plot(num(r, "cpu_s"), num(r, "rebuilds"), "s", color="C2", mfc="none")
+            a.annotate(r["setting"], (num(r, "cpu_s"), num(r, "rebuilds")), fontsize=5, color="C2",
+                       xytext=(2, 4 - 7 * (len(done) % 2)), textcoords="offset points")
+        a.set_yscale("log")
+        a.set_xlabel("CPU s per pile", fontsize=7)
+        a.set_ylabel("neighbour rebuilds per pile", fontsize=7)
+        a.set_title("cost: rebuilds (green: bit-identical, seeds)", fontsize=8)
+    a.grid(alpha=0.3)
+    a.tick_params(labelsize=7)
+    for a, (o, label) in zip(axes[1:], PAIRED_OBS):
+        plot_paired_panel(a, sel, o, label, NOW_DEFAULT, xscale="linear")
+        # Settings bit-identical to the reference on every seed: difference 0 exactly, at their cost.
+        for r in ident:
+            if r.get("study") == study and r["against"] == "vv_N50" and 0 < int(r["seeds"]) == int(r["identical"]):
+                a.plot([num(r, "cpu_s")], [0], "s", color="C2", mfc="none", ms=7)
+                a.annotate(r["setting"] + " (bits)", (num(r, "cpu_s"), 0), fontsize=5, color="C2", xytext=(2, -8),
+                           textcoords="offset points")
+    others = [s_ for s_ in settings if s_ != NOW_DEFAULT]
+    verdicts = [f"{s_} {num(head[s_], 'cpu_ratio_now'):.2f} +- {num(head[s_], 'cpu_ratio_now_se'):.2f}x CPU: "
+                f"{knob_status(sel, s_).split(' (')[0]} | "
+                f"{knob_status(now, s_).split(' (')[0]}" for s_ in others]
+    half = (len(verdicts) + 1) // 2
+    lines = ["VERDICT (against vv_N50 | against today's defaults; CPU paired against today's defaults): " +
+             "; ".join(verdicts[:half]), "   " + "; ".join(verdicts[half:])]
+    lines += [paired_verdict(sel, s_) for s_ in settings]
+    if study == "neighbor":
+        idl = [f"{r['setting']} = {r['against']} on {r['identical']}/{r['seeds']} seeds ({num(r, 'cpu_s'):.2f} s, "
+               f"{num(r, 'cpu_ratio_now'):.2f} +- {num(r, 'cpu_ratio_now_se'):.2f}x defaults)" for r in ident
+               if r.get("study") == study and r["setting"] != NOW_DEFAULT]
+        lines.append("bit-identical (all pile columns): " + "; ".join(idl[:3]))
+        lines.append("   " + "; ".join(idl[3:]))
+    else:
+        lines.append("rest phase (0.2 s): " + "; ".join(
+            f"{s_} {num(head[s_], 'rest_cpu_s'):.2f} CPU s = {num(head[s_], 'rest_ratio_now'):.2f} +- "
+            f"{num(head[s_], 'rest_ratio_now_se'):.2f}x ({100 * num(head[s_], 'asleep_fraction'):.0f} % asleep)"
+            for s_ in settings))
+        lines.append("bit-identical (all pile columns): " + "; ".join(
+            f"{r['setting']} = {r['against']} on {r['identical']}/{r['seeds']} seeds" for r in ident
+            if r.get("study") == study) + " (the vv_N50 runs predate free flight: the cell sort fires at other steps)")
+    title = {"sleep": "skipping settled work (SleepOptions)", "neighbor": "neighbour search: skin, cell sort, "
+             "k-d tree, free flight"}[study]
+    fig.suptitle(f"Paired study: {title}, against vv_N50 (defaults, run before free flight); 2D narrow-source (b) "
+                 f"piles of 600 grains; star = today's defaults", fontsize=9)
+    fig.tight_layout(rect=(0, 0.03 * len(lines) + 0.02, 1, 0.96))
+    y = 0.01
+    for t in reversed(lines):
+        fig.text(0.01, y, t[:240], fontsize=6.5)
+        y += 0.03
+    out = os.path.join(d, f"paired_{study}.png")
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    print(out)
 
 
 def main():
