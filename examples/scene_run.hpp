@@ -295,6 +295,16 @@ auto pour_scene(Dep& dep, const CommonFlags& flags, Metrics& m) {
   add_run(m, r, r.wall_seconds, tp, r.steps);
   m.add("neighbor_rebuilds", static_cast<double>(dep.sim.rebuild_count()));
   if (flags.sleep) m.add("asleep_at_end", static_cast<double>(dep.sim.asleep_count()));
+  if (dep.inserter.kind() == deposition::InserterKind::pour) {
+    // The fix-pour mapping this run used (LAMMPS prints "Particle insertion: nper every
+    // nfreq steps"), so a LAMMPS twin deck can be checked against it.
+    const auto& p = dep.inserter.pour();
+    m.add("pour_nper", static_cast<double>(p.batch_size()));
+    m.add("pour_nfreq", static_cast<double>(p.period(dep.sim.dt(), dep.sim.options().gravity.norm())));
+    m.add("pour_batches", static_cast<double>(p.batches()));
+    m.add("pour_short_batches", static_cast<double>(p.short_batches()));
+    m.add("pour_missing", static_cast<double>(p.missing()));
+  }
   return std::pair{r, dep.sim.network()};
 }
 
