@@ -9,6 +9,9 @@ file, and compares the ensembles with standard errors.
   scripts/compare_lammps_piles.py compare --protocol a [--markdown]
   scripts/compare_lammps_piles.py plot    --protocol a    (docs/figures/lammps_compare_a.png)
 
+Protocols: a, b (narrow sources) and rained (a region as wide as the expected heap
+radius, 10 d_p high at 60 d_p: make_pile_2d's PileSource::rained).
+
 run: for each seed, LAMMPS (benchmarks/lammps/in.pile2d_pour_<protocol>, fix pour seed
 100000 + S) then grainline (build/examples/pile_2d --source <protocol> --particles N
 --seed S), one simulation at a time. Raw outputs go under --raw (default
@@ -280,6 +283,7 @@ def write_summary(path, rows):
 
 
 # ------------------------------------------------------------------ running piles
+PROTOCOLS = ("a", "b", "rained")
 REGION_HEIGHT = {"a": 50 * D, "b": 10 * D, "rained": 10 * D}   # m, make_pile_2d's regions
 
 
@@ -298,6 +302,10 @@ def lammps_extra(d, region_height):
     # the last "inserted" value before each insertion step counts the batches so far
     m2 = re.search(r"^PARAM .*dt=(\S+)", log, re.M)
     nfreq = round((2 * region_height / G) ** 0.5 / float(m2.group(1)))   # fall through the region from rest
+    # what fix pour says it does ("Particle insertion: nper every nfreq steps"): must agree
+    m3 = re.search(r"Particle insertion: (\d+) every (\d+) steps", log)
+    if m3 and int(m3.group(2)) != nfreq:
+        raise ValueError("LAMMPS nfreq %s, expected %d from the region height" % (m3.group(2), nfreq))
     last = {}
     for row in re.findall(r"^\s*(\d+)\s+\S+\s+\d+\s+\d+\s+(\S+)\s+\S+\s+\S+\s*$", log, re.M):
         last[int(row[0]) // nfreq] = float(row[1])
@@ -310,6 +318,8 @@ def lammps_extra(d, region_height):
           ("ke_per_grain_J", "", float(ke)), ("steps", "", int(step)),
           ("short_batches", "", short), ("pour_end_s", "", pour_end), ("loop_s", "", sum(loops))]
     ex += batch_rows(batches)
+    if m3:
+        ex += [("nper", "", int(m3.group(1))), ("nfreq", "", int(m3.group(2)))]
     return ex, float(ke) < 1e-12
 
 
@@ -326,6 +336,8 @@ def ours_extra(d):
     short = {int(k): int(n) for k, n in re.findall(r"fix pour: batch (\d+) placed (\d+) of (?:\d+)", out)}
     nper = re.search(r"placed \d+ of (\d+)", out)
     nper = int(nper.group(1)) if nper else 0
+    if not nper and "pour_nper" in m:   # no short batch (rained): pile_2d's own record
+        nper = int(float(m["pour_nper"]))
     ex.append(("short_batches", "", len(short)))
     batches, tot, k = [], 0, 1
     while nper and tot < int(float(m["poured"])):
@@ -334,6 +346,8 @@ def ours_extra(d):
         tot += n
         k += 1
     ex += batch_rows(batches)
+    if "pour_nper" in m:
+        ex += [("nper", "", int(float(m["pour_nper"]))), ("nfreq", "", int(float(m["pour_nfreq"])))]
     names = {"H_P": "H_P_over_dp", "R_P": "R_P_over_dp", "phi_r": "angle_of_repose_deg",
              "core_packing": "core_packing", "coordination": "coordination"}
     for k, name in names.items():
@@ -505,7 +519,7 @@ def compare(args):
     ex = {}
     for code, piles in (("lammps", L), ("ours", O)):
         for k in ("wall_s", "sim_time_s", "pour_end_s", "steps", "short_batches", "batches", "batch_first",
-                  "batch_mean", "cpu_s", "loop_s", "at_rest", "ke_per_grain_J"):
+                  "batch_mean", "cpu_s", "loop_s", "at_rest", "ke_per_grain_J", "nper", "nfreq"):
             ex[(code, k)] = mse([sc.get(k, float("nan")) for _, sc, _ in piles])
     if args.write_doc:
         md = ["| quantity | LAMMPS (n=%d) | grainline (n=%d) | grainline − LAMMPS | in combined SE | verdict |" % (len(L), len(O)),
@@ -519,7 +533,9 @@ def compare(args):
         md.append("| run figure | LAMMPS | grainline |")
         md.append("|---|---|---|")
         for k in ("wall_s", "cpu_s", "loop_s", "sim_time_s", "pour_end_s", "steps", "batches", "short_batches",
-                  "batch_first", "batch_mean", "ke_per_grain_J", "at_rest"):
+                  "batch_first", "batch_mean", "ke_per_grain_J", "at_rest", "nper", "nfreq"):
+            if not ex[("lammps", k)][2] and not ex[("ours", k)][2]:
+                continue   # not recorded (nper, nfreq: summaries from before they were)
             cells = []
             for code in ("lammps", "ours"):
                 m, sd, n = ex[(code, k)]
@@ -583,7 +599,8 @@ def plot(args):
     ax[2].set_ylabel("fraction of contacts per 15° bin")
     for a in ax:
         a.legend(fontsize=8)
-    fig.suptitle("2D pile, protocol (%s), 2 000 grains: LAMMPS vs grainline" % args.protocol)
+    name = "rained" if args.protocol == "rained" else "protocol (%s)" % args.protocol
+    fig.suptitle("2D pile, %s, 2 000 grains: LAMMPS vs grainline" % name)
     fig.tight_layout()
     out = args.out or os.path.join(ROOT, "docs", "figures", "lammps_compare_%s.png" % args.protocol)
     fig.savefig(out, dpi=110)
@@ -594,19 +611,19 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="cmd", required=True)
     r = sub.add_parser("run")
-    r.add_argument("--protocol", default="a")
+    r.add_argument("--protocol", default="a", choices=PROTOCOLS)
     r.add_argument("--seeds", default="1-8")
     r.add_argument("--codes", default="lammps,ours")
     r.add_argument("--particles", type=int, default=2000)
     r.add_argument("--raw", default="/work/lc-raw")
     r.add_argument("--stop-at", default="")
     c = sub.add_parser("compare")
-    c.add_argument("--protocol", default="a")
+    c.add_argument("--protocol", default="a", choices=PROTOCOLS)
     c.add_argument("--markdown", action="store_true")
     c.add_argument("--write-doc", action="store_true",
                    help="replace the table between <!-- compare-P:begin/end --> in docs/deposition.md")
     q = sub.add_parser("plot")
-    q.add_argument("--protocol", default="a")
+    q.add_argument("--protocol", default="a", choices=PROTOCOLS)
     q.add_argument("--out", default="")
     a = ap.parse_args()
     {"run": run, "compare": compare, "plot": plot}[a.cmd](a)
