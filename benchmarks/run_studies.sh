@@ -29,7 +29,8 @@ for s in "${studies[@]}"; do
   echo "== $s: $((SECONDS - t0)) s"
 done
 # The paired studies (issue 19): resumable, one file per pile under $out/paired/runs_600/;
-# time step, stiffness, sleep and neighbour search (the last two ~90 CPU s per seed);
+# time step, stiffness, sleep, neighbour search and the analysis knobs (the last three ~95 CPU s
+# per seed);
 # --quick: 4 seeds (about 12 CPU minutes), --full: 12 seeds (the committed charts have 14).
 t0=$SECONDS
 paired_seeds=4
