@@ -313,12 +313,7 @@ Summary pour_one(Dep& dep, const Protocol& pr, bool silo, std::uint64_t k, std::
   return s;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"Pour realizations of the pre-registered confirmatory study (docs/confirmatory.md), one summary each"};
-  app.name("confirmatory");
-  Args a;
+void add_options(CLI::App& app, Args& a) {
   std::vector<std::string> names;
   for (const auto& p : protocols()) names.push_back(p.name);
   app.add_option("--protocol", a.protocol, "P1 narrow (a), P2 narrow (b), P3 rained, P4 monodisperse (a); silos S1 "
@@ -338,7 +333,60 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--stop-at", a.stop_at, "HH:MM UTC: start no new realization at or after this time (today)");
   app.add_option("--commit", a.commit, "grainline commit to record (default: the one at configure time)");
+}
 
+/// The registration's scene of a protocol (pile or silo), checked and its grain count fixed.
+struct Scene {
+  deposition::PileConfig pile;
+  deposition::SiloConfig silo;
+  std::uint64_t grains = 0;
+};
+
+Scene registered_scene(const Protocol& pr, std::uint64_t particles) {
+  Scene sc;
+  if (!pr.silo) {
+    sc.pile.particles = particles ? particles : 6000;
+    sc.pile.source = pr.source;
+    if (pr.monodisperse) sc.pile.sizes = SizeDistribution::monodisperse(sc.pile.d);
+    (void)deposition::make_pile_2d(sc.pile);
+    sc.grains = sc.pile.particles;
+  } else {
+    auto& silo = sc.silo;
+    silo.walls = pr.walls;
+    silo.width = 20;
+    silo.fill_height = 12 * silo.width;
+    silo.particles = particles;  // 0: from the fill height
+    sc.grains = silo.particles ? silo.particles
+                               : deposition::silo_particles_for_height(2, silo.width, silo.depth, silo.fill_height,
+                                                                       silo.sizes, silo.d);
+    (void)deposition::make_silo_2d(silo);
+  }
+  return sc;
+}
+
+/// Pours realization k of the scene (its seed from the study's family) and summarises it.
+Summary pour_realization(const Protocol& pr, const Scene& sc, std::uint64_t k, const std::string& commit,
+                         const std::string& run_commit, bool& ok, double& cpu) {
+  const std::uint64_t seed = deposition::realization_seed(k_study_seed, k);
+  if (!pr.silo) {
+    deposition::PileConfig c = sc.pile;
+    c.seed = seed;
+    auto dep = deposition::make_pile_2d(c);
+    return pour_one(dep, pr, false, k, seed, commit, run_commit, sc.grains, ok, cpu);
+  }
+  deposition::SiloConfig c = sc.silo;
+  c.seed = seed;
+  auto dep = deposition::make_silo_2d(c);
+  return pour_one(dep, pr, true, k, seed, commit, run_commit, sc.grains, ok, cpu);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Pour realizations of the pre-registered confirmatory study (docs/confirmatory.md), one summary each"};
+  app.name("confirmatory");
+  Args a;
+  add_options(app, a);
   return program::run(app, argc, argv, [&] {
     const Protocol& pr = find_protocol(a.protocol);
     const int stop = a.stop_at.empty() ? -1 : parse_hhmm(a.stop_at);
@@ -348,27 +396,8 @@ int main(int argc, char** argv) {
     const std::string commit = a.commit.empty() ? std::string(GRAINLINE_COMMIT) : a.commit;
     const std::string run_commit = commit_at_run();
 
-    // The scene, checked (and its grain count fixed) before any folder is made.
-    deposition::PileConfig pile;
-    deposition::SiloConfig silo;
-    std::uint64_t grains = 0;
-    if (!pr.silo) {
-      pile.particles = a.particles ? a.particles : 6000;
-      pile.source = pr.source;
-      if (pr.monodisperse) pile.sizes = SizeDistribution::monodisperse(pile.d);
-      (void)deposition::make_pile_2d(pile);
-      grains = pile.particles;
-    } else {
-      silo.walls = pr.walls;
-      silo.width = 20;
-      silo.fill_height = 12 * silo.width;
-      silo.particles = a.particles;  // 0: from the fill height
-      grains = silo.particles ? silo.particles
-                              : deposition::silo_particles_for_height(2, silo.width, silo.depth, silo.fill_height,
-                                                                      silo.sizes, silo.d);
-      (void)deposition::make_silo_2d(silo);
-    }
-    const std::string dir = a.out + "/" + pr.name + "-n" + std::to_string(grains);
+    const Scene sc = registered_scene(pr, a.particles);  // before any folder is made
+    const std::string dir = a.out + "/" + pr.name + "-n" + std::to_string(sc.grains);
     program::prepare_output_dir("--out", dir);
     if (run_commit != "unknown" && commit != "unknown" && run_commit != commit)
       std::fprintf(stderr, "warning: the binary was configured at %s, the source tree is at %s (reconfigure)\n",
@@ -389,22 +418,9 @@ int main(int argc, char** argv) {
         stopped = true;
         break;
       }
-      const std::uint64_t seed = deposition::realization_seed(k_study_seed, k);
-      Summary s;
       bool ok = false;
       double c_s = 0;
-      if (!pr.silo) {
-        deposition::PileConfig c = pile;
-        c.seed = seed;
-        auto dep = deposition::make_pile_2d(c);
-        s = pour_one(dep, pr, false, k, seed, commit, run_commit, grains, ok, c_s);
-      } else {
-        deposition::SiloConfig c = silo;
-        c.seed = seed;
-        auto dep = deposition::make_silo_2d(c);
-        s = pour_one(dep, pr, true, k, seed, commit, run_commit, grains, ok, c_s);
-      }
-      s.write(path);
+      pour_realization(pr, sc, k, commit, run_commit, ok, c_s).write(path);
       ++poured;
       // Counts and costs only (no statistic of the study).
       if (!ok) ++failed;

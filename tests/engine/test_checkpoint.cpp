@@ -38,6 +38,18 @@ void spit(const std::string& path, const std::vector<char>& b) {
 }
 }  // namespace
 
+// Everything a resumed run must share with the uninterrupted one, bit for bit: step,
+// positions, velocities, spins, ids and the ledger (a damaged history shows in all).
+template <int D>
+void check_same_state(const Simulation<D>& a, const Simulation<D>& b) {
+  CHECK(b.step() == a.step());
+  CHECK(b.particles().x == a.particles().x);
+  CHECK(b.particles().v == a.particles().v);
+  CHECK(b.particles().w == a.particles().w);
+  CHECK(b.particles().id == a.particles().id);
+  CHECK(b.energy().dissipated_tangential == a.energy().dissipated_tangential);
+}
+
 TEST_CASE_TEMPLATE("checkpoint: resume equals the uninterrupted run bit for bit", Dim,
                    std::integral_constant<int, 2>, std::integral_constant<int, 3>) {
   constexpr int D = Dim::value;
@@ -53,12 +65,7 @@ TEST_CASE_TEMPLATE("checkpoint: resume equals the uninterrupted run bit for bit"
   auto b = Simulation<D>::load_checkpoint(path, &extra);
   CHECK(extra == std::vector<unsigned char>{1, 2, 3});
   b.run(6000);
-  CHECK(b.step() == a.step());
-  CHECK(b.particles().x == a.particles().x);
-  CHECK(b.particles().v == a.particles().v);
-  CHECK(b.particles().w == a.particles().w);
-  CHECK(b.particles().id == a.particles().id);
-  CHECK(b.energy().dissipated_tangential == a.energy().dissipated_tangential);
+  check_same_state(a, b);
   CHECK(a.rebuild_count() > 10);
 }
 
@@ -85,12 +92,7 @@ TEST_CASE_TEMPLATE("checkpoint: saved right after an insertion, before the next 
   auto b = Simulation<D>::load_checkpoint(path);
   CHECK(b.particles().size() == a.particles().size());
   b.run(3000);
-  CHECK(b.step() == a.step());
-  CHECK(b.particles().x == a.particles().x);
-  CHECK(b.particles().v == a.particles().v);
-  CHECK(b.particles().w == a.particles().w);
-  CHECK(b.particles().id == a.particles().id);
-  CHECK(b.energy().dissipated_tangential == a.energy().dissipated_tangential);
+  check_same_state(a, b);
 }
 
 TEST_CASE("checkpoint: truncated, corrupt or mismatched files are refused with a reason") {
