@@ -539,7 +539,8 @@ def compare(args):
             cells = []
             for code in ("lammps", "ours"):
                 m, sd, n = ex[(code, k)]
-                cells.append("%.4g ± %.2g (n=%d)" % (m, sd, n) if n else "—")
+                fmt = "%.6g ± %.2g (n=%d)" if k in ("nper", "nfreq") else "%.4g ± %.2g (n=%d)"
+                cells.append(fmt % (m, sd, n) if n else "—")
             md.append("| %s | %s | %s |" % (k, cells[0], cells[1]))
         doc = os.path.join(ROOT, "docs", "deposition.md")
         text = open(doc).read()
