@@ -60,6 +60,9 @@ from datetime import datetime, timezone
 
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from pile_shape_rule import radius_at_level  # noqa: E402
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 D = 0.01        # d_p, m
 G = 9.81
@@ -154,14 +157,7 @@ def height_profile(pk):
 def pile_shape(pk):
     dist, h = height_profile(pk)
     H = h[0]
-    level = 1.25 * D
-    R = dist[-1]
-    for k in range(1, len(h)):
-        if h[k] <= level:
-            h0, h1 = h[k - 1], h[k]
-            t = (h0 - level) / (h0 - h1) if h0 > h1 else 1.0
-            R = dist[k - 1] + min(max(t, 0.0), 1.0) * (dist[k] - dist[k - 1])
-            break
+    R = radius_at_level(dist, h, 1.25 * D)
     phi = math.degrees(math.atan2(H, R))
     bulk = ~pk["isbase"]
     rc, z0, z1 = 0.3 * R, BASE_TOP + 2 * D, BASE_TOP + 0.5 * H

@@ -38,6 +38,9 @@ import math
 import os
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from pile_shape_rule import radius_at_level  # noqa: E402
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 PILES = ("P1", "P2", "P3", "P4")
@@ -170,15 +173,7 @@ def mean_radius(piles):
         for k in range(min(len(h), len(mean))):
             mean[k] += h[k]
     mean = [m / len(piles) for m in mean]
-    level = 1.25
-    radius = dist[-1]
-    for k in range(1, len(mean)):
-        if mean[k] <= level:
-            h0, h1 = mean[k - 1], mean[k]
-            t = (h0 - level) / (h0 - h1) if h0 > h1 else 1.0
-            radius = dist[k - 1] + min(max(t, 0.0), 1.0) * (dist[k] - dist[k - 1])
-            break
-    return radius
+    return radius_at_level(dist, mean, 1.25)
 
 
 def pile_profiles(piles):
