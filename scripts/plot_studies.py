@@ -330,7 +330,7 @@ def plot_paired(d):
                   if r["observable"] == "phi_r_deg" and num(r, "failed") > 0]
         if study == "timestep":
             lines = ["VERDICT: no pile observable resolves the time step or the integrator (|delta| < 3 SE everywhere); "
-                     "only coordination is bounded within tolerance; t_c/50 kept for the contact level (0.39 % in e, "
+                     "at t_c/50 coordination and R_P are bounded within tolerance (27 pairs); t_c/50 kept for the contact level (0.39 % in e, "
                      "1.8 % ledger); Gear: 11x better per collision, 1.9x the CPU, not seen by the pile, and unstable",
                      paired_verdict(sel, "vv_N50"), paired_verdict(sel, "vv_N20"), paired_verdict(sel, "gear_N50")]
         else:
