@@ -83,7 +83,7 @@ def read_summary(path):
         if line.startswith("table="):
             head = dict(part.split("=", 1) for part in line.split())
             name, rows = head["table"], int(head["rows"])
-            if i + rows >= len(lines) + 1:
+            if i + rows >= len(lines):  # the header at lines[i], the rows after it
                 raise SummaryError("%s: table %s is cut short" % (path, name))
             cols = lines[i].split(",")
             data = []
@@ -291,14 +291,21 @@ def analyse(data, test):
         ok, failed = realizations(folder, REGISTERED_N[proto], test)
         ensembles[proto], failures[proto] = ok, failed
 
+    dips = {}  # D(P1, DEM) enters F1 and F4: each (protocol, load) is computed once
+
+    def dip_of(proto, load):
+        if (proto, load) not in dips:
+            dips[proto, load] = dip_statistic(ensembles[proto], load)
+        return dips[proto, load]
+
     rows = []
     for fid, what, kind, args, sign in FINDINGS:
         if kind == "D":
-            stat, se = dip_statistic(ensembles[args[0]], args[1])
+            stat, se = dip_of(args[0], args[1])
             n = "%d" % len(ensembles[args[0]])
         elif kind == "D-D":
-            a, sa = dip_statistic(ensembles[args[0]], "dem")
-            b, sb = dip_statistic(ensembles[args[1]], "dem")
+            a, sa = dip_of(args[0], "dem")
+            b, sb = dip_of(args[1], "dem")
             stat, se = a - b, math.hypot(sa, sb)
             n = "%d + %d" % (len(ensembles[args[0]]), len(ensembles[args[1]]))
         else:
