@@ -86,11 +86,16 @@ bool parse_args(int argc, char** argv, int& particles, int& seeds, int& ensemble
     };
     if (a == "--particles") particles = static_cast<int>(program::parse_integer(a, next(), 1, 100000000));
     else if (a == "--seeds") seeds = static_cast<int>(program::parse_integer(a, next(), 1, 1000000));
-    else if (a == "--ensemble") ensemble = static_cast<int>(program::parse_integer(a, next(), 2, 1000000));
+    else if (a == "--ensemble") {
+      // 0 skips the dip ensemble (docs/random-walk.md's DEM run); a jackknife needs >= 2 piles.
+      ensemble = static_cast<int>(program::parse_integer(a, next(), 0, 1000000));
+      if (ensemble == 1) program::usage_fail("--ensemble: 1 pile has no jackknife error; give 0 (no ensemble) or >= 2");
+    }
     else if (a == "--out") out = next();
     else if (a == "--dem") g_dem = true;
     else if (a == "--help" || a == "-h") {
-      std::printf("usage: %s [--particles N] [--seeds S] [--ensemble E] [--out DIR] [--dem]\n", argv[0]);
+      std::printf("usage: %s [--particles N] [--seeds S] [--ensemble E (0: none, default 20)] [--out DIR] [--dem]\n",
+                  argv[0]);
       return false;
     } else {
       program::usage_fail("unknown option ", a, " (usage: [--particles N] [--seeds S] [--ensemble E] [--out DIR] [--dem])");
