@@ -4,7 +4,7 @@
 // CSV file per finished run, skipped when present, so the study resumes where it stopped.
 // scripts/paired_stats.py forms the paired differences and their standard errors.
 //
-//   study_paired --study timestep|stiffness|sleep|neighbor|analysis|contact [--seeds S] [--particles N] [--out DIR]
+//   study_paired --study timestep|stiffness|hertz|sleep|neighbor|analysis|contact [--seeds S] [--particles N] [--out DIR]
 //                [--only SETTING]
 //
 // timestep:  velocity Verlet at dt = t_c/N, N in {5, 10, 20, 50, 100, 200} (reference 200),
@@ -13,6 +13,10 @@
 // stiffness: linear k_n = 1e4, 1e6 (paper sets), mu = 0.25, 0.75, Hertz 1e6 (paper), each at
 //            t_c/50 of its set; the reference is velocity Verlet at t_c/50 of the default set
 //            (the run "vv_N50" of the time-step study, the same file).
+// hertz:     Hertz at k_n = 2e6 N/m^2 in the protocol's scene (against vv_N50), and the paper's
+//            Hertz 1e6 with the source lowered to 15 d_p against the linear default in the same
+//            lowered scene (vv_N50_low); Hertz at dt = t_c/50 of its 3 m/s collision time
+//            (PROTOCOL.md, amendment of 2026-12-17 14:25).
 // sleep:     skipping settled work (SleepOptions) with its default thresholds and two looser
 //            sets (those of study_sleep), and "sleep_off" (all defaults: the reference pile
 //            poured again, which must equal vv_N50 bit for bit); observables at the end of the
@@ -67,7 +71,18 @@ struct Setting {
   bool free_flight = true;
   std::uint32_t sort_every = 50;
   double rest_time = 0;  // s of extra run at rest after the pile is taken, CPU-timed apart
+  double source_bottom = 0;  // d_p above the base; 0 = the protocol's (45 for narrow source (b))
 };
+
+// Steps per collision for PileConfig (which takes dt from the linear formula at p.kn) such
+// that dt = t_c/50 with t_c the head-on Hertz collision time of two d_p grains at 3 m/s,
+// the landing speed from the source (PROTOCOL.md, amendment of 14:25).
+double hertz_steps(const contact::ContactParams& p) {
+  const double m = sphere_mass(0.5 * k_paper_diameter, k_paper_density);
+  const double tc_lin = contact::hooke_collision_time(p.kn, p.gamma_n, 0.5 * m);
+  const double tc = contact::hertz_collision_time(p.kn, 0.25 * k_paper_diameter, 0.5 * m, 3.0);
+  return 50 * tc_lin / tc;
+}
 
 std::vector<Setting> settings_for(const std::string& study) {
   std::vector<Setting> s;
@@ -92,6 +107,17 @@ std::vector<Setting> settings_for(const std::string& study) {
     p.mu = 0.75;
     s.push_back({"mu0.75", "vv", "hooke", 50, p});
     s.push_back({"hertz1e6", "vv", "hertz", 50, contact::ContactParams::paper_stiff()});
+  } else if (study == "hertz") {
+    // Hertz against linear where the guard lets Hertz land (amendment of 14:25): k_n = 2e6
+    // N/m^2 in the protocol's scene (reference vv_N50), and the paper's 1e6 with the source
+    // lowered to 15 d_p, against the linear default in the same lowered scene.
+    const auto h2 = contact::ContactParams::from_kn(2e6, 8698);
+    s.push_back({"hertz2e6", "vv", "hertz", hertz_steps(h2), h2});
+    s.push_back({"vv_N50_low", "vv", "hooke", 50});
+    s.back().source_bottom = 15;
+    const auto h1 = contact::ContactParams::paper_stiff();
+    s.push_back({"hertz1e6_low", "vv", "hertz", hertz_steps(h1), h1});
+    s.back().source_bottom = 15;
   } else if (study == "sleep") {
     // The threshold sets of study_sleep: the default, "loose" and "very loose".
     const std::pair<const char*, SleepOptions> sets[] = {{"sleep_off", SleepOptions{}},
@@ -122,7 +148,7 @@ std::vector<Setting> settings_for(const std::string& study) {
       s.back().sort_every = sort;
     }
   } else {
-    program::usage_fail("--study ", study, " (timestep, stiffness, sleep, neighbor, analysis or contact)");
+    program::usage_fail("--study ", study, " (timestep, stiffness, hertz, sleep, neighbor, analysis or contact)");
   }
   return s;
 }
@@ -180,6 +206,7 @@ void run_pile(const Setting& st, int seed, int particles, const std::string& pat
   c.free_flight = st.free_flight;
   c.sort_every_rebuilds = st.sort_every;
   c.source = deposition::PileSource::narrow_b;
+  c.source_bottom = st.source_bottom;
   // The batch protocol (SPEC §5: the next batch once the region is clear): its random
   // draws do not depend on the dynamics, so paired runs pour the same grains at the same
   // places. Fix pour tests overlaps against grains still near the region, which differ
@@ -209,7 +236,8 @@ void run_pile(const Setting& st, int seed, int particles, const std::string& pat
       }
     };
     const double t0 = cpu_seconds();
-    PairedInserter<decltype(dep.inserter)> ins{dep.inserter, 45 * k_paper_diameter,
+    const double bottom = (st.source_bottom > 0 ? st.source_bottom : 45.0) * k_paper_diameter;
+    PairedInserter<decltype(dep.inserter)> ins{dep.inserter, bottom,
                                                0.5 * c.sizes.max_diameter() * 1.0001};
     const auto res = deposition::pour_and_settle(dep.sim, ins, po);
     cpu = cpu_seconds() - t0;
