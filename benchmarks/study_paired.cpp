@@ -17,6 +17,8 @@
 //            Hertz 1e6 with the source lowered to 15 d_p against the linear default in the same
 //            lowered scene (vv_N50_low); Hertz at dt = t_c/50 of its 3 m/s collision time
 //            (PROTOCOL.md, amendment of 2026-12-17 14:25).
+// hertz_guard: the paper's Hertz 1e6 in the protocol's scene with the overlap guard at 0.8
+//            of a radius (amendment of 14:27), against vv_N50.
 // sleep:     skipping settled work (SleepOptions) with its default thresholds and two looser
 //            sets (those of study_sleep), and "sleep_off" (all defaults: the reference pile
 //            poured again, which must equal vv_N50 bit for bit); observables at the end of the
@@ -72,6 +74,7 @@ struct Setting {
   std::uint32_t sort_every = 50;
   double rest_time = 0;  // s of extra run at rest after the pile is taken, CPU-timed apart
   double source_bottom = 0;  // d_p above the base; 0 = the protocol's (45 for narrow source (b))
+  double max_overlap = 0;    // SimulationOptions::max_overlap_fraction; 0 = the library's (0.5)
 };
 
 // Steps per collision for PileConfig (which takes dt from the linear formula at p.kn) such
@@ -118,6 +121,12 @@ std::vector<Setting> settings_for(const std::string& study) {
     const auto h1 = contact::ContactParams::paper_stiff();
     s.push_back({"hertz1e6_low", "vv", "hertz", hertz_steps(h1), h1});
     s.back().source_bottom = 15;
+  } else if (study == "hertz_guard") {
+    // The paper's Hertz set in the protocol's scene, the overlap guard at 0.8 of a radius
+    // (amendment of 14:27: LAMMPS, which the paper ran, has no guard).
+    const auto h1 = contact::ContactParams::paper_stiff();
+    s.push_back({"hertz1e6_guard80", "vv", "hertz", hertz_steps(h1), h1});
+    s.back().max_overlap = 0.8;
   } else if (study == "sleep") {
     // The threshold sets of study_sleep: the default, "loose" and "very loose".
     const std::pair<const char*, SleepOptions> sets[] = {{"sleep_off", SleepOptions{}},
@@ -148,7 +157,7 @@ std::vector<Setting> settings_for(const std::string& study) {
       s.back().sort_every = sort;
     }
   } else {
-    program::usage_fail("--study ", study, " (timestep, stiffness, hertz, sleep, neighbor, analysis or contact)");
+    program::usage_fail("--study ", study, " (timestep, stiffness, hertz, hertz_guard, sleep, neighbor, analysis or contact)");
   }
   return s;
 }
@@ -190,6 +199,22 @@ const char* k_header =
     "core_packing,coordination,coordination_nr,fabric_anisotropy,fabric_angle_deg,fabric_nyy,r_tilt_deg,"
     "rw_stranded_fraction,profile_x_dp,profile_dem,profile_rw,rebuilds,rest_cpu_s,asleep\n";
 
+// The scene of make_pile_2d with the overlap guard at `max_overlap` (> 0): the same
+// simulation (options, dt, law, seed) built again with that one option changed, and the
+// base copied; the inserter is the scene's own.
+template <class Law, class Stepper>
+auto make_pile(const deposition::PileConfig& c, double max_overlap) {
+  auto dep = deposition::make_pile_2d<Law, Stepper>(c);
+  if (max_overlap <= 0) return dep;
+  auto o = dep.sim.options();
+  o.max_overlap_fraction = max_overlap;
+  Simulation<2, Law, Stepper> sim(Law(c.contact), dep.sim.dt(), o);
+  sim.rng().reseed(c.seed);
+  const auto& p = dep.sim.particles();
+  for (std::size_t i = 0; i < p.size(); ++i) sim.add_particle(p.x[i], p.radius[i], p.role[i]);
+  return decltype(dep){std::move(sim), std::move(dep.inserter), dep.base_top, dep.d, dep.description};
+}
+
 // Called with the pile at the end of the pour and settle (the analysis study).
 using PileHook = std::function<void(const analysis::ContactNetwork<2>&, double base_top)>;
 
@@ -222,7 +247,7 @@ void run_pile(const Setting& st, int seed, int particles, const std::string& pat
   std::vector<double> radius_by_id;
   std::uint64_t poured = 0, removed = 0;
   try {
-    auto dep = deposition::make_pile_2d<Law, Stepper>(c);
+    auto dep = make_pile<Law, Stepper>(c, st.max_overlap);
     deposition::PourOptions po;
     po.time_limit = 20.0;
     // Every grain's radius by id as it is poured (grains that later leave the domain
