@@ -1,9 +1,16 @@
 #pragma once
-// Model no stiffer than the scene needs (docs/speed-accuracy.md, study 3): given how far
+// Model no stiffer than the scene needs (docs/speed-accuracy.md, section 3): given how far
 // each candidate contact set moves the observables a user cares about (measured against
-// the stiffest set, e.g. by benchmarks/study_stiffness), pick the softest set whose
-// deviation is within the user's tolerance. Softer contacts allow a longer time step
-// (dt = t_coll/50), so the softest acceptable set is also the cheapest.
+// the stiffest set), pick the softest set whose deviation is within the user's tolerance.
+// Softer contacts allow a longer time step (dt = t_coll/50), so the softest acceptable set
+// is also the cheapest.
+//
+// The measured deviations of the docs come from paired runs (the same poured grains for
+// every set): per set, the largest over the observables of paired_bound(delta, SE, tol),
+// the ~97.5 % bound on the difference in units of its tolerance (scripts/paired_stats.py
+// writes them to docs/speed-accuracy/paired/stiffness_deviation.csv). The tolerance given
+// to choose_stiffness is then in the same units: 1 = every observable bounded within its
+// tolerance, 2 = within twice it.
 #include <cmath>
 #include <cstddef>
 #include <span>
@@ -25,6 +32,17 @@ struct StiffnessOption {
   double deviation = 0;
   ContactParams params{};
 };
+
+/// (|delta| + 2 se) / tolerance: how far a paired difference delta with standard error se
+/// may lie from zero (at ~97.5 %), in units of the observable's tolerance; <= 1 means the
+/// difference is bounded within the tolerance. Throws unless delta is finite, se >= 0 and
+/// tolerance > 0.
+inline double paired_bound(double delta, double se, double tolerance) {
+  require(std::isfinite(delta) && std::isfinite(se) && se >= 0, "paired_bound: delta ", delta, " and SE ", se,
+          " must be finite, SE >= 0");
+  require(std::isfinite(tolerance) && tolerance > 0, "paired_bound: tolerance ", tolerance, " must be > 0");
+  return (std::abs(delta) + 2 * se) / tolerance;
+}
 
 /// A linear-spring candidate: the collision time is that of two grains of mass m (SPEC §3).
 inline StiffnessOption hooke_option(std::string name, const ContactParams& p, double grain_mass, double deviation) {
