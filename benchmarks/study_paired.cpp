@@ -127,6 +127,10 @@ std::vector<Setting> settings_for(const std::string& study) {
     const auto h1 = contact::ContactParams::paper_stiff();
     s.push_back({"hertz1e6_guard80", "vv", "hertz", hertz_steps(h1), h1});
     s.back().max_overlap = 0.8;
+    // Exploratory (amendment of 14:32): the same at the linear-formula dt (22x smaller), seeds 4-5.
+    s.push_back({"hertz1e6_guard80_dtlin", "vv", "hertz", 50, h1});
+    s.back().max_overlap = 0.8;
+    s.back().max_seed = 5;
   } else if (study == "sleep") {
     // The threshold sets of study_sleep: the default, "loose" and "very loose".
     const std::pair<const char*, SleepOptions> sets[] = {{"sleep_off", SleepOptions{}},
