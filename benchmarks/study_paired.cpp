@@ -75,6 +75,7 @@ struct Setting {
   double rest_time = 0;  // s of extra run at rest after the pile is taken, CPU-timed apart
   double source_bottom = 0;  // d_p above the base; 0 = the protocol's (45 for narrow source (b))
   double max_overlap = 0;    // SimulationOptions::max_overlap_fraction; 0 = the library's (0.5)
+  int min_seed = 1;          // exploratory settings may run on a few chosen seeds only
 };
 
 // Steps per collision for PileConfig (which takes dt from the linear formula at p.kn) such
@@ -130,6 +131,7 @@ std::vector<Setting> settings_for(const std::string& study) {
     // Exploratory (amendment of 14:32): the same at the linear-formula dt (22x smaller), seeds 4-5.
     s.push_back({"hertz1e6_guard80_dtlin", "vv", "hertz", 50, h1});
     s.back().max_overlap = 0.8;
+    s.back().min_seed = 4;
     s.back().max_seed = 5;
   } else if (study == "sleep") {
     // The threshold sets of study_sleep: the default, "loose" and "very loose".
@@ -542,7 +544,7 @@ static int main_body(int argc, char** argv) {
   // pairs for every setting.
   for (int s = 1; s <= seeds; ++s)
     for (const auto& st : sets) {
-      if ((!only.empty() && st.name != only) || s > st.max_seed) continue;
+      if ((!only.empty() && st.name != only) || s > st.max_seed || s < st.min_seed) continue;
       const std::string path = dir + "/" + st.name + "_s" + std::to_string(s) + ".csv";
       if (std::filesystem::exists(path)) continue;
       run_setting(st, s, particles, path);
