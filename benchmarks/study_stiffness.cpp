@@ -5,10 +5,18 @@
 // set's ensemble; the noise floor says how far two ensembles of the same set lie apart by
 // chance. Then contact::choose_stiffness picks the softest set for a few tolerances.
 //   study_stiffness [--quick|--full] [--out DIR] [--seeds S] [--particles N]
-// Writes DIR/stiffness.csv and DIR/stiffness_choice.csv.
+// Writes DIR/stiffness.csv and DIR/stiffness_choice.csv (this unpaired study is the issue-7
+// record). The chooser's table in docs/speed-accuracy.md comes from the paired study instead:
+//   study_stiffness --paired FILE [--out DIR]
+// reads FILE (paired/stiffness_deviation.csv, written by scripts/paired_stats.py: per linear
+// set the largest (|paired delta| + 2 SE) / tolerance against k_n = 1e6) and writes
+// DIR/stiffness_choice.csv: what contact::choose_stiffness picks at tolerances 0.5 ... 50 in
+// those units (1 = every observable bounded within the protocol's tolerance).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -74,9 +82,73 @@ void write_choice(const Args& a, const std::vector<contact::StiffnessOption>& op
   }
 }
 
+/// The paired chooser table: the candidates of `path` (paired/stiffness_deviation.csv:
+/// set,setting,kn,gamma_n,reference,n,failed,candidate,deviation,...; '#' lines are comments)
+/// as linear sets of d_p glass grains, and what choose_stiffness picks at each tolerance.
+int paired_choice(const std::string& path, const std::string& out) {
+  std::ifstream in(path);
+  require(in.good(), "study_stiffness --paired: cannot read ", path, " (run scripts/paired_stats.py first)");
+  std::vector<contact::StiffnessOption> options;
+  std::string line, header;
+  int pairs = 1 << 30;  // the fewest pairs behind a candidate's deviation
+  const double m = sphere_mass(0.5 * k_paper_diameter, k_paper_density);
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    if (header.empty()) {
+      header = line;
+      require(line.rfind("set,setting,kn,gamma_n,reference,n,failed,candidate,deviation", 0) == 0, path,
+              ": unexpected header '", line, "'");
+      continue;
+    }
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) f.push_back(c);
+    require(f.size() >= 9, path, ": short row '", line, "'");
+    if (f[7] != "1") {
+      std::printf("%s: no candidate (n %s, failed %s)\n", f[0].c_str(), f[5].c_str(), f[6].c_str());
+      continue;
+    }
+    const auto p = contact::ContactParams::from_kn(std::stod(f[2]), std::stod(f[3]));
+    options.push_back(contact::hooke_option(f[0], p, m, std::stod(f[8])));
+    pairs = std::min(pairs, std::stoi(f[5]));
+    std::printf("%-10s t_c %.4g s, deviation %.4g (worst: %s)\n", f[0].c_str(), options.back().collision_time,
+                options.back().deviation, f.size() > 9 ? f[9].c_str() : "");
+  }
+  require(!options.empty(), path, ": no candidate set");
+  const std::string opath = out + "/stiffness_choice.csv";
+  std::ofstream choice(opath);
+  require(choice.good(), "cannot write ", opath);
+  choice.precision(8);
+  choice << "# grainline contact::choose_stiffness on " << path
+         << " (deviation = largest (|paired delta| + 2 SE) / tolerance against k_n = 1e6, >= " << pairs
+         << " pairs of 600-grain 2D piles; tolerance in the same units)\n";
+  choice << "tolerance,chosen,deviation,chosen_dt_s\n";
+  for (double tol : {0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0}) {
+    try {
+      const auto& c = contact::choose_stiffness(options, tol);
+      choice << tol << ',' << c.name << ',' << c.deviation << ',' << c.collision_time / 50 << '\n';
+      std::printf("tolerance %5g -> %s\n", tol, c.name.c_str());
+    } catch (const grainline::Error& e) {
+      choice << tol << ",none,,\n";
+      std::printf("tolerance %5g -> %s\n", tol, e.what());
+    }
+  }
+  std::printf("wrote %s\n", opath.c_str());
+  return 0;
+}
+
 }  // namespace
 
 static int main_body(int argc, char** argv) {
+  if (argc >= 3 && std::string(argv[1]) == "--paired") {
+    std::string out = "docs/speed-accuracy";
+    for (int i = 3; i < argc; ++i) {
+      const std::string k = argv[i];
+      if (k == "--out" && i + 1 < argc) out = argv[++i];
+      else program::usage_fail("--paired FILE takes only --out DIR, got ", k);
+    }
+    return paired_choice(argv[2], out);
+  }
   const auto a = bench::parse_study_args(argc, argv);
   const int particles = a.particles ? a.particles : (a.full ? 1500 : 300);
   const int seeds = a.seeds ? a.seeds : (a.full ? 8 : 3);

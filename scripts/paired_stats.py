@@ -42,8 +42,19 @@ STIFF = ["k1e4", "k1e6", "mu0.25", "mu0.75", "hertz1e6"]
 NOW_REF = "sleep_off"
 SLEEP = ["sleep_off", "sleep_default", "sleep_loose", "sleep_vloose"]
 NEIGHBOR = ["skin0.025", "skin0.05", "sleep_off", "skin0.2", "skin0.4", "sort0"]
+# Hertz against linear (amendments of 14:25 and 14:27): k_n = 2e6 and the paper's 1e6 with the
+# overlap guard at 0.8 in the protocol's scene, and the paper's 1e6 with the source at 15 d_p
+# against the linear default in that lowered scene; the drop height's effect as context.
+HERTZ = ["hertz2e6", "hertz1e6_guard80"]
+LOW_REF, HERTZ_LOW = "vv_N50_low", ["hertz1e6_low"]
+# The chooser's input (amendment of 14:25, item 3): the linear sets against the stiffest.
+STIFFEST = "k1e6"
+LINEAR_SETS = [("hooke 1e4", "k1e4", 1e4, 864.0), ("hooke 1e5", STIFF_REF, 1e5, 2750.0),
+               ("hooke 1e6", STIFFEST, 1e6, 8698.0)]
 # (study, reference, settings): every measured comparison, in the order of the tables.
-GROUPS = [("timestep", TIMESTEP_REF, TIMESTEP), ("stiffness", STIFF_REF, STIFF), ("sleep", STIFF_REF, SLEEP),
+GROUPS = [("timestep", TIMESTEP_REF, TIMESTEP), ("stiffness", STIFF_REF, STIFF), ("hertz", STIFF_REF, HERTZ),
+          ("hertz_low", LOW_REF, HERTZ_LOW), ("drop_height", STIFF_REF, [LOW_REF]),
+          ("stiffness_vs_stiffest", STIFFEST, [STIFF_REF, "k1e4"]), ("sleep", STIFF_REF, SLEEP),
           ("neighbor", STIFF_REF, NEIGHBOR), ("sleep_vs_now", NOW_REF, SLEEP[1:]),
           ("neighbor_vs_now", NOW_REF, [x for x in NEIGHBOR if x != NOW_REF])]
 # (study, setting, the run it should equal bit for bit): compared column by column.
@@ -308,6 +319,55 @@ def compare(runs, setting, ref, study=""):
     return out
 
 
+def paired_bound(r):
+    """(|delta| + 2 SE) / tol: the ~97.5 % bound on the deviation in units of its tolerance
+    (<= 1: within tolerance). Profiles: delta is the raw distance, as the criterion's "within"."""
+    return (abs(r["delta"]) + 2 * r["se"]) / r["tolerance"]
+
+
+def stiffness_deviation(rows, runs, path):
+    """The deviation fed to contact::choose_stiffness (PROTOCOL.md, amendment of 14:25, item 3):
+    per linear set, the largest paired bound over the criterion's observables against the
+    stiffest set (0 for the stiffest itself). A set with a failed pile or < 6 pairs is no
+    candidate. Written to `path`; benchmarks/study_stiffness --paired reads it."""
+    out = []
+    for name, setting, kn, gamma_n in LINEAR_SETS:
+        if setting == STIFFEST:
+            n = sum(1 for r in runs.get(setting, {}).values() if ok(r))
+            failed = sum(1 for r in runs.get(setting, {}).values() if not ok(r))
+            out.append(dict(set=name, setting=setting, kn=kn, gamma_n=gamma_n, reference=STIFFEST, n=n,
+                            failed=failed, candidate=int(failed == 0 and n >= MIN_PAIRS), deviation=0.0,
+                            worst_observable="(reference)", worst_delta=0.0, worst_se=0.0, worst_tolerance=float("nan")))
+            continue
+        sel = [r for r in rows if r["study"] == "stiffness_vs_stiffest" and r["setting"] == setting]
+        if not sel:
+            continue
+        good = [r for r in sel if math.isfinite(r["delta"]) and math.isfinite(r["se"])]
+        worst = max(good, key=paired_bound) if good else None
+        n, failed = sel[0]["n"], sel[0]["failed"]
+        out.append(dict(set=name, setting=setting, kn=kn, gamma_n=gamma_n, reference=STIFFEST, n=n, failed=failed,
+                        candidate=int(failed == 0 and n >= MIN_PAIRS and worst is not None),
+                        deviation=paired_bound(worst) if worst else float("nan"),
+                        worst_observable=worst["observable"] if worst else "", worst_delta=worst["delta"] if worst else float("nan"),
+                        worst_se=worst["se"] if worst else float("nan"),
+                        worst_tolerance=worst["tolerance"] if worst else float("nan")))
+    cols = ["set", "setting", "kn", "gamma_n", "reference", "n", "failed", "candidate", "deviation", "worst_observable",
+            "worst_delta", "worst_se", "worst_tolerance"]
+    with open(path, "w", newline="") as f:
+        f.write("# deviation = max over the criterion's observables of (|paired delta| + 2 SE) / tolerance against %s "
+                "(scripts/paired_stats.py; PROTOCOL.md amendment of 2026-12-17 14:25, item 3)\n" % STIFFEST)
+        w = csv.DictWriter(f, fieldnames=cols, extrasaction="ignore")
+        w.writeheader()
+        for r in out:
+            w.writerow(r)
+    print("\n== deviation fed to contact::choose_stiffness (bound in tolerance units, against %s):" % STIFFEST)
+    for r in out:
+        print("  %-10s n %2d (failed %d) deviation %6.3g  worst %s (%+.3g +- %.3g, tol %g)" % (
+            r["set"], r["n"], r["failed"], r["deviation"], r["worst_observable"], r["worst_delta"], r["worst_se"],
+            r["worst_tolerance"]))
+    print("wrote", path)
+
+
 def main():
     args = sys.argv[1:]
     if not args:
@@ -401,6 +461,8 @@ def main():
         print("  %-28s delta %+10.4g  SE %9.3g  (unpaired %9.3g)  rho %5.2f  tol %-6g %s" % (
             r["label"], r["delta"], r["se"], r["se_unpaired"], r["correlation"], r["tolerance"], r["verdict"]))
     print("\nwrote", path)
+    if STIFFEST in runs:
+        stiffness_deviation(rows, runs, os.path.join(d, "stiffness_deviation.csv"))
     if "--markdown" in args:
         markdown(rows, os.path.join(d, "paired_%s.md" % particles))
 

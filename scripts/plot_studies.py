@@ -253,25 +253,43 @@ def paired_verdict(sel, setting):
     return out
 
 
-def plot_paired_panel(ax, sel, obs, label, default, xscale="log"):
+def plot_paired_panel(ax, sel, obs, label, default, xscale="log", off_scale=()):
+    """off_scale: settings drawn at the panel's edge with their value written beside them
+    when they lie far outside the others' range (the Hertz piles that spread flat)."""
     rs = [r for r in sel if r["observable"] == obs and num(r, "n") > 0]
     tol = num(rs[0], "tolerance") if rs else math.nan
     if math.isfinite(tol):
         ax.axhspan(-tol, tol, color="0.9", zorder=0, label=f"tolerance +-{tol:g}")
     ax.axhline(0, color="0.5", lw=0.8)
+    inside = [r for r in rs if r["setting"] not in off_scale and math.isfinite(num(r, "delta"))]
+    span = max([abs(num(r, "delta")) + 2 * (num(r, "se") if math.isfinite(num(r, "se")) else 0) for r in inside] +
+               ([tol] if math.isfinite(tol) else []) + [1e-12]) * 1.3
+    clipped = False
     for r in rs:
         x, y, se = num(r, "cpu_s"), num(r, "delta"), num(r, "se")
         if not math.isfinite(y):
             continue
         st = r["setting"]
+        if st in off_scale and (abs(y) > span or not obs.startswith("profile") and abs(y) + 2 * se > span):
+            if abs(y) > span:
+                yc = math.copysign(0.93 * span, y)
+                ax.plot([x], [yc], "v" if y < 0 else "^", color="C4", ms=7)
+                ax.annotate(f"{PAIRED_LABELS.get(st, st)}: {y:+.3g} +- {2 * se:.2g}", (x, yc), fontsize=6,
+                            xytext=(-4, -9 if y < 0 else 4), textcoords="offset points", ha="right", color="C4")
+                clipped = True
+                continue
         mk = "*" if st == default else ("s" if st.startswith("gear") else ("D" if st.startswith("euler") else "o"))
         col = "C3" if st == default else ("C2" if st.startswith("gear") else ("C1" if st.startswith("euler") else "C0"))
+        if st.startswith("hertz"):
+            mk, col = "^", "C4"
         ax.errorbar([x], [y], yerr=[2 * se if math.isfinite(se) else 0], fmt=mk, color=col, ms=10 if st == default else 5,
                     capsize=2)
         ax.annotate(PAIRED_LABELS.get(st, st.replace("vv_", "").replace("_N", " N")), (x, y), fontsize=6, xytext=(3, 3),
                     textcoords="offset points")
         if obs.startswith("profile") and math.isfinite(num(r, "se_unpaired")):
             ax.plot([x], [num(r, "se_unpaired")], "_", color="0.3", ms=12)  # the noise-only expectation
+    if clipped:
+        ax.set_ylim(-span, span)
     ax.set_xscale(xscale)
     if xscale == "log":
         ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
@@ -294,7 +312,8 @@ def plot_paired(d):
     for study, ref, default, title in (
             ("timestep", "vv_N200", "vv_N50", "time step and integrator, paired against velocity Verlet at t_c/200"),
             ("stiffness", "vv_N50", None, "stiffness, friction, Hertz, paired against the default (k_n = 1e5, mu = 0.5)")):
-        sel = [r for r in rs if r.get("study", study) == study and r["reference"] == ref]
+        studies = (study, "hertz") if study == "stiffness" else (study,)
+        sel = [r for r in rs if r.get("study", study) in studies and r["reference"] == ref]
         if not sel:
             continue
         fig, axes = plt.subplots(2, 5, figsize=(17, 7.5))
@@ -321,7 +340,7 @@ def plot_paired(d):
                 if ref_cpu:
                     a.plot([ref_cpu[0]], [0], "*", color="C3", ms=11, zorder=5)
         for a, (o, label) in zip(axes[1:], obs):
-            plot_paired_panel(a, sel, o, label, default)
+            plot_paired_panel(a, sel, o, label, default, off_scale=("hertz1e6_guard80",))
         settings = []
         for r in sel:
             if r["setting"] not in settings:
@@ -421,7 +440,8 @@ def plot_paired_analysis(d, rs, ident):
 
 NOW_DEFAULT = "sleep_off"  # today's defaults (free flight on), poured again in the sleep study
 PAIRED_LABELS = {"sleep_off": "defaults now (sleep_off)", "sleep_default": "sleep, default thr.", "sleep_loose": "sleep, loose",
-                 "sleep_vloose": "sleep, very loose", "sort0": "sort never"}
+                 "sleep_vloose": "sleep, very loose", "sort0": "sort never", "hertz1e6_guard80": "Hertz 1e6, guard 0.8",
+                 "hertz2e6": "Hertz 2e6"}
 
 
 def knob_status(sel, setting):
