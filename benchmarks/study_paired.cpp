@@ -4,7 +4,7 @@
 // CSV file per finished run, skipped when present, so the study resumes where it stopped.
 // scripts/paired_stats.py forms the paired differences and their standard errors.
 //
-//   study_paired --study timestep|stiffness|hertz|sleep|neighbor|analysis|contact [--seeds S] [--particles N] [--out DIR]
+//   study_paired --study timestep|stiffness|hertz|hertz_guard|sleep|neighbor|analysis|walks|contact [--seeds S] [--particles N] [--out DIR]
 //                [--only SETTING]
 //
 // timestep:  velocity Verlet at dt = t_c/N, N in {5, 10, 20, 50, 100, 200} (reference 200),
@@ -31,6 +31,9 @@
 //            sleep_off) and its contact lines computed at every streamline step / scheme and
 //            field cell size (PROTOCOL.md, amendment of 11:58): one file analysis_s<seed>.csv
 //            with a row per setting (perfect pairing: the same pile).
+// walks:     the default pile of each seed poured again ("walks_pile", which must equal
+//            sleep_off) and, on its network, the Monte Carlo RW at 1 ... 300 walks per particle
+//            against the exact RW (amendment of 14:33): one file walks_s<seed>.csv.
 // contact:   head-on restitution and contact time against the closed forms, and the energy
 //            ledger of a 100-grain drop, for every integrator and N (deterministic, no seeds).
 //
@@ -163,7 +166,7 @@ std::vector<Setting> settings_for(const std::string& study) {
       s.back().sort_every = sort;
     }
   } else {
-    program::usage_fail("--study ", study, " (timestep, stiffness, hertz, hertz_guard, sleep, neighbor, analysis or contact)");
+    program::usage_fail("--study ", study, " (timestep, stiffness, hertz, hertz_guard, sleep, neighbor, analysis, walks or contact)");
   }
   return s;
 }
@@ -447,6 +450,53 @@ void analysis_rows(const analysis::ContactNetwork<2>& net, double base_top, int 
   std::filesystem::rename(path + ".tmp", path);
 }
 
+// ---- walks per particle of the Monte Carlo RW, on one pile's network (amendment of 14:33)
+const int k_walks[] = {1, 3, 10, 25, 100, 300};
+
+void walks_rows(const analysis::ContactNetwork<2>& net, int seed, const std::string& path) {
+  const analysis::DownwardGraph<2> g(net);
+  const auto coords = bench::base_coords(net);
+  analysis::BaseStressOptions<2> bo;
+  bo.axis = analysis::Lateral<2>(0.0);
+  auto profile = [&](const analysis::RandomWalkResult& r) {
+    return analysis::base_stress_profile(net, std::span<const double>(r.boundary_load), coords, bo).value;
+  };
+  // Repeated until >= 0.05 CPU s, so that the clock resolves it; the last result is kept.
+  auto timed = [](auto&& f) {
+    int reps = 0;
+    const double t0 = cpu_seconds();
+    analysis::RandomWalkResult r;
+    do {
+      r = f();
+      ++reps;
+    } while (cpu_seconds() - t0 < 0.05);
+    return std::make_pair(r, (cpu_seconds() - t0) / reps);
+  };
+  const auto [ex, ex_cpu] = timed([&] { return analysis::random_walk_exact(net, g); });
+  const auto pex = profile(ex);
+  double den = 0;
+  for (double x : pex)
+    if (std::isfinite(x)) den += x * x;
+  const double ex_stranded = ex.stranded_weight() / ex.source_weight;
+  std::ofstream f(path + ".tmp");
+  f << "setting,seed,walks_per_source,cpu_s,exact_cpu_s,profile_err,stranded_err,exact_stranded_fraction\n";
+  f.precision(10);
+  for (int w : k_walks) {
+    analysis::MonteCarloOptions mo;
+    mo.walks_per_source = w;
+    mo.seed = static_cast<std::uint64_t>(seed);
+    const auto [mc, cpu] = timed([&] { return analysis::random_walk_monte_carlo(net, g, mo); });
+    const auto pmc = profile(mc);
+    double num = 0;
+    for (std::size_t k = 0; k < pmc.size() && k < pex.size(); ++k)
+      if (std::isfinite(pmc[k]) && std::isfinite(pex[k])) num += (pmc[k] - pex[k]) * (pmc[k] - pex[k]);
+    f << "mc_w" << w << ',' << seed << ',' << w << ',' << cpu << ',' << ex_cpu << ',' << std::sqrt(num / den) << ','
+      << mc.stranded_weight() / mc.source_weight - ex_stranded << ',' << ex_stranded << '\n';
+  }
+  f.close();
+  std::filesystem::rename(path + ".tmp", path);
+}
+
 // ---- contact-level: head-on and the drop's ledger (deterministic)
 template <class Stepper>
 double drop_balance(double n) {
@@ -534,6 +584,19 @@ static int main_body(int argc, char** argv) {
       run_pile<contact::HookeHistory, integrate::VelocityVerlet>(
           pile, s, particles, dir + "/analysis_pile_s" + std::to_string(s) + ".csv",
           [&](const analysis::ContactNetwork<2>& net, double base_top) { analysis_rows(net, base_top, s, path); });
+    }
+    return 0;
+  }
+  if (study == "walks") {
+    const std::string dir = out + "/runs_" + std::to_string(particles);
+    std::filesystem::create_directories(dir);
+    Setting pile{"walks_pile", "vv", "hooke", 50};  // today's defaults, as sleep_off
+    for (int s = 1; s <= seeds; ++s) {
+      const std::string path = dir + "/walks_s" + std::to_string(s) + ".csv";
+      if (std::filesystem::exists(path)) continue;
+      run_pile<contact::HookeHistory, integrate::VelocityVerlet>(
+          pile, s, particles, dir + "/walks_pile_s" + std::to_string(s) + ".csv",
+          [&](const analysis::ContactNetwork<2>& net, double) { walks_rows(net, s, path); });
     }
     return 0;
   }

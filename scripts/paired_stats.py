@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Paired statistics of the issue-19 studies (docs/speed-accuracy/paired/PROTOCOL.md).
 
-    paired_stats.py DIR [--particles N]
+    paired_stats.py DIR [--particles N] [--markdown] [--doc STUDY,...]
 
 Reads DIR/runs_<N>/<setting>_s<seed>.csv (one pile each, benchmarks/study_paired.cpp) and
 writes DIR/paired_<N>.csv: for every setting and observable, against its reference, the
@@ -62,6 +62,11 @@ IDENTITY = [("neighbor", "kd0.1", STIFF_REF), ("neighbor", "ffoff0.1", STIFF_REF
             ("neighbor", "kd0.1_sort0", "sort0"), ("neighbor", "ffoff0.1_sort0", "sort0"),
             ("sleep", "sleep_off", STIFF_REF)]
 IDENTITY.append(("analysis", "analysis_pile", NOW_REF))
+IDENTITY.append(("walks", "walks_pile", NOW_REF))
+# Walks per particle of the Monte Carlo RW (amendment of 14:33): one file per seed, a row per
+# RW^i, each the MC error against the exact RW on the same network. (column, tolerance, label)
+WALKS_FILE = re.compile(r"walks_s\d+\.csv")
+WALKS_OBS = [("profile_err", 0.05, "base-stress profile vs exact RW"), ("stranded_err", 0.005, "stranded weight vs exact")]
 # The analysis knobs (amendment of 11:58): one file per seed, a row per setting, all on the
 # same pile. (column, tolerance, label); settings against their reference.
 ANALYSIS_FILE = re.compile(r"analysis_s\d+\.csv")
@@ -78,8 +83,8 @@ NOT_COMPARED = {"setting", "cpu_s", "rebuilds", "rest_cpu_s", "asleep"}
 def load(dirname):
     runs = {}
     for path in glob.glob(os.path.join(dirname, "*_s*.csv")):
-        if ANALYSIS_FILE.fullmatch(os.path.basename(path)):
-            continue  # the analysis study's rows (load_analysis)
+        if ANALYSIS_FILE.fullmatch(os.path.basename(path)) or WALKS_FILE.fullmatch(os.path.basename(path)):
+            continue  # the analysis and walks studies' rows (load_analysis, walks_stats)
         with open(path) as f:
             rows = list(csv.DictReader(f))
         if not rows:
@@ -319,6 +324,43 @@ def compare(runs, setting, ref, study=""):
     return out
 
 
+def walks_stats(dirname, path):
+    """Per RW^i: the mean MC error over the piles +- SE, the criterion, the CPU (PROTOCOL.md,
+    amendment of 14:33). Written to `path`; returns the rows."""
+    by = {}
+    for p in glob.glob(os.path.join(dirname, "walks_s*.csv")):
+        if not WALKS_FILE.fullmatch(os.path.basename(p)):
+            continue
+        with open(p) as f:
+            for r in csv.DictReader(f):
+                by.setdefault(int(r["walks_per_source"]), []).append(r)
+    out = []
+    for w in sorted(by):
+        rs = by[w]
+        for col, tol, label in WALKS_OBS:
+            xs = [fnum(r, col) for r in rs]
+            xs = [x for x in xs if math.isfinite(x)]
+            n = len(xs)
+            m = mean(xs) if n else float("nan")
+            se = sd(xs) / math.sqrt(n) if n > 1 else float("nan")
+            out.append(dict(setting="mc_w%d" % w, walks_per_source=w, observable=col, label=label, n=n,
+                            cpu_s=mean_of(rs, "cpu_s"), exact_cpu_s=mean_of(rs, "exact_cpu_s"), tolerance=tol,
+                            delta=m, se=se, verdict=verdict(m, se, tol, n), seeds_needed=seeds_needed(n, m, se, tol)))
+    cols = ["setting", "walks_per_source", "observable", "n", "cpu_s", "exact_cpu_s", "tolerance", "delta", "se", "verdict",
+            "seeds_needed"]
+    with open(path, "w", newline="") as f:
+        w_ = csv.DictWriter(f, fieldnames=cols, extrasaction="ignore")
+        w_.writeheader()
+        for r in out:
+            w_.writerow(r)
+    for r in out:
+        print("  [walks] RW^i %4d  %-34s n %2d  mean %+10.4g  SE %9.3g  tol %-6g %-18s MC %.3g ms (exact %.3g ms)" % (
+            r["walks_per_source"], r["label"], r["n"], r["delta"], r["se"], r["tolerance"], r["verdict"],
+            1e3 * r["cpu_s"], 1e3 * r["exact_cpu_s"]))
+    print("wrote", path)
+    return out
+
+
 def paired_bound(r):
     """(|delta| + 2 SE) / tol: the ~97.5 % bound on the deviation in units of its tolerance
     (<= 1: within tolerance). Profiles: delta is the raw distance, as the criterion's "within"."""
@@ -463,8 +505,44 @@ def main():
     print("\nwrote", path)
     if STIFFEST in runs:
         stiffness_deviation(rows, runs, os.path.join(d, "stiffness_deviation.csv"))
+    if glob.glob(os.path.join(d, "runs_" + particles, "walks_s*.csv")):
+        print("\n== walks per particle of the Monte Carlo RW (error against the exact RW, same networks):")
+        walks_stats(os.path.join(d, "runs_" + particles), os.path.join(d, "paired_%s_walks.csv" % particles))
     if "--markdown" in args:
         markdown(rows, os.path.join(d, "paired_%s.md" % particles))
+    if "--doc" in args:  # the docs' table of these studies (comma-separated), e.g. --doc stiffness,hertz
+        print()
+        doc_table(rows, args[args.index("--doc") + 1].split(","))
+
+
+DOC_OBS = ["phi_r_deg", "H_P_dp", "core_packing", "coordination", "fabric_anisotropy", "r_tilt_deg",
+           "rw_stranded_fraction", "profile_dem", "profile_rw"]
+
+
+def doc_table(rows, studies):
+    """The table of docs/speed-accuracy.md for `studies`: a row per setting, Δ ± SE and the
+    verdict (✓ within, ✗ beyond, ? undecided, R resolved at >= 3 SE)."""
+    sym = {"within": "✓", "beyond": "✗", "undecided": "?", "resolved": "R"}
+    print("| setting | against | n (failed) | CPU s/pile | " + " | ".join(DOC_OBS) + " |")
+    print("|---" * (len(DOC_OBS) + 4) + "|")
+    seen = []
+    for r in rows:
+        if r["study"] in studies and (r["study"], r["setting"]) not in seen:
+            seen.append((r["study"], r["setting"]))
+    for st, setting in seen:
+        sel = {r["observable"]: r for r in rows if r["study"] == st and r["setting"] == setting}
+        h = sel["phi_r_deg"]
+        cells = []
+        for o in DOC_OBS:
+            r = sel.get(o)
+            if r is None or r["n"] == 0 or not math.isfinite(r["delta"]):
+                cells.append("—")
+                continue
+            v = r["verdict"].split("+")
+            mark = "".join(sym[x] for x in v if x != "resolved") + ("R" if "resolved" in v else "")
+            cells.append("%s ± %s %s" % (fmt(r["delta"], 2), fmt(r["se"], 2), mark))
+        print("| %s | %s | %d (%d) | %s | %s |" % (setting, h["reference"], h["n"], h["failed"], fmt(h["cpu_s"]),
+                                                 " | ".join(cells)))
 
 
 def fmt(x, digits=3):

@@ -371,9 +371,65 @@ def plot_paired(d):
     for study in ("sleep", "neighbor"):
         if any(r.get("study") == study for r in rs):
             plot_paired_knob(d, study, rs, ident)
+    w_path = os.path.join(pdir, "paired_600_walks.csv")
+    if os.path.exists(w_path):
+        plot_paired_walks(d, rows(w_path), [r for r in ident if r.get("study") == "walks"])
     an_path = os.path.join(pdir, "paired_600_analysis.csv")
     if os.path.exists(an_path):
         plot_paired_analysis(d, rows(an_path), [r for r in ident if r.get("study") == "analysis"])
+
+
+def plot_paired_walks(d, rs, ident):
+    """Walks per particle of the Monte Carlo RW: its error against the exact RW on the same
+    networks against its CPU per pile (PROTOCOL.md, amendment of 14:33)."""
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6))
+    default = 25
+    for a, (obs, label) in zip(axes, (("profile_err", "base-stress profile: |MC - exact| / |exact|"),
+                                      ("stranded_err", "stranded weight: MC - exact (fraction)"))):
+        sel = [r for r in rs if r["observable"] == obs and num(r, "n") > 0]
+        if not sel:
+            continue
+        tol = num(sel[0], "tolerance")
+        a.axhspan(-tol if obs == "stranded_err" else 0, tol, color="0.9", zorder=0, label=f"tolerance {tol:g}")
+        a.axhline(0, color="0.5", lw=0.8)
+        xs = [1e3 * num(r, "cpu_s") for r in sel]
+        ys = [num(r, "delta") for r in sel]
+        es = [2 * num(r, "se") for r in sel]
+        a.errorbar(xs, ys, yerr=es, fmt="o-", color="C0", capsize=2, label="Monte Carlo, mean over piles +- 2 SE")
+        for r, x, y in zip(sel, xs, ys):
+            w = int(num(r, "walks_per_source"))
+            if w == default:
+                a.plot([x], [y], "*", color="C3", ms=13, zorder=5, label=f"default RW^i = {default}")
+            a.annotate(f"RW^i {w}", (x, y), fontsize=7, xytext=(3, 4), textcoords="offset points")
+        ex = 1e3 * num(sel[0], "exact_cpu_s")
+        a.axvline(ex, color="C2", ls="--", lw=1, label=f"exact RW: {ex:.2g} ms, error 0")
+        a.set_xscale("log")
+        a.set_xlabel("CPU ms per pile (one 600-grain network)", fontsize=8)
+        a.set_title(label, fontsize=9)
+        a.grid(alpha=0.3)
+        a.legend(fontsize=6)
+        a.tick_params(labelsize=7)
+    n = max([int(num(r, "n")) for r in rs] + [0])
+    status = []
+    for w in sorted({int(num(r, "walks_per_source")) for r in rs}):
+        vs = [r["verdict"] for r in rs if int(num(r, "walks_per_source")) == w]
+        status.append(f"{w}: " + ("within" if all("within" in v for v in vs) else
+                                  ("BEYOND" if any("beyond" in v for v in vs) else "undecided")))
+    same = [f"{r['setting']} = {r['against']} on {r['identical']} of {r['seeds']} piles" for r in ident]
+    lines = [f"VERDICT ({n} networks; within = mean error + 2 SE <= tolerance in both observables): " + "; ".join(status),
+             "The exact RW is the RW^i -> infinity limit at a cost comparable to a few walks per particle: "
+             "use it where the network is known; the MC walks are for the paper's comparison. " + "; ".join(same)]
+    fig.suptitle("Paired study: walks per particle of the Monte Carlo random walk, against the exact RW on the same "
+                 "600-grain networks; star = library default", fontsize=9)
+    fig.tight_layout(rect=(0, 0.1, 1, 0.95))
+    y = 0.01
+    for t in reversed(lines):
+        fig.text(0.01, y, t[:200], fontsize=7)
+        y += 0.04
+    out = os.path.join(d, "paired_walks.png")
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    print(out)
 
 
 def plot_paired_analysis(d, rs, ident):
