@@ -543,6 +543,12 @@ def doc_table(rows, studies):
             cells.append("%s ± %s %s" % (fmt(r["delta"], 2), fmt(r["se"], 2), mark))
         print("| %s | %s | %d (%d) | %s | %s |" % (setting, h["reference"], h["n"], h["failed"], fmt(h["cpu_s"]),
                                                  " | ".join(cells)))
+    scal = [o for o in DOC_OBS if not o.startswith("profile")]
+    print("\n| setting (ρ of the pairs) | " + " | ".join(scal) + " |")
+    print("|---" * (len(scal) + 1) + "|")
+    for st, setting in seen:
+        sel = {r["observable"]: r for r in rows if r["study"] == st and r["setting"] == setting}
+        print("| %s | %s |" % (setting, " | ".join(fmt(sel[o]["correlation"], 2) for o in scal)))
 
 
 def fmt(x, digits=3):

@@ -270,7 +270,8 @@ def plot_paired_panel(ax, sel, obs, label, default, xscale="log", off_scale=()):
         if not math.isfinite(y):
             continue
         st = r["setting"]
-        if st in off_scale and (abs(y) > span or not obs.startswith("profile") and abs(y) + 2 * se > span):
+        if st in off_scale:
+            clipped = True  # the panel keeps the others' range; this point's band may run off it
             if abs(y) > span:
                 yc = math.copysign(0.93 * span, y)
                 ax.plot([x], [yc], "v" if y < 0 else "^", color="C4", ms=7)
@@ -348,14 +349,16 @@ def plot_paired(d):
         failed = [f"{r['setting']} failed {r['failed']}x: {r['first_error'][:90]}" for r in sel
                   if r["observable"] == "phi_r_deg" and num(r, "failed") > 0]
         if study == "timestep":
-            lines = ["VERDICT: no pile observable resolves the time step or the integrator (|delta| < 3 SE everywhere); "
-                     "at t_c/50 coordination and R_P are bounded within tolerance (27 pairs); t_c/50 kept for the contact level (0.39 % in e, "
-                     "1.8 % ledger); Gear: 11x better per collision, 1.9x the CPU, not seen by the pile, and unstable",
+            n50 = next((int(num(r, "n")) for r in sel if r["setting"] == "vv_N50" and r["observable"] == "phi_r_deg"), 0)
+            lines = ["VERDICT: nothing resolved (|delta| < 3 SE everywhere); "
+                     f"at t_c/50 ({n50} pairs) phi_r, H_P, R_P, coordination, DEM profile bounded within tolerance; "
+                     "t_c/50 kept for the contact level (0.39 % e, 1.8 % ledger); Gear ~2x CPU, unseen, unstable",
                      paired_verdict(sel, "vv_N50"), paired_verdict(sel, "vv_N20"), paired_verdict(sel, "gear_N50")]
         else:
             lines = ["VERDICT: k_n 1e4 and mu change the pile beyond tolerance (claims rejected); 1e6 vs 1e5 resolved only "
-                     "in coordination (not contradicted, not confirmed); Hertz 1e6 cannot land grains from 45 d_p"] + \
-                    [paired_verdict(sel, s) for s in settings if s in ("k1e4", "k1e6", "mu0.25", "mu0.75")]
+                     "in coordination (undecided); Hertz vs linear rejected: at guard 0.5 no Hertz pile lands (1e6, 2e6), "
+                     "at 0.8 those that pour spread flat"] + \
+                    [paired_verdict(sel, s) for s in settings if s in ("k1e4", "k1e6", "mu0.25", "mu0.75", "hertz1e6_guard80")]
         fig.suptitle(f"Paired study: {title}; 2D narrow-source (b) piles of 600 grains; star = library default",
                      fontsize=9)
         fig.tight_layout(rect=(0, 0.03 * (len(lines) + len(failed)) + 0.02, 1, 0.96))
@@ -416,9 +419,11 @@ def plot_paired_walks(d, rs, ident):
         status.append(f"{w}: " + ("within" if all("within" in v for v in vs) else
                                   ("BEYOND" if any("beyond" in v for v in vs) else "undecided")))
     same = [f"{r['setting']} = {r['against']} on {r['identical']} of {r['seeds']} piles" for r in ident]
+    ex = [num(r, "exact_cpu_s") for r in rs]
+    w1 = [num(r, "cpu_s") for r in rs if int(num(r, "walks_per_source")) == min(int(num(x, "walks_per_source")) for x in rs)]
+    cheaper = f"{w1[0] / ex[0]:.1f}x cheaper than the fewest walks" if ex and w1 and ex[0] > 0 else ""
     lines = [f"VERDICT ({n} networks; within = mean error + 2 SE <= tolerance in both observables): " + "; ".join(status),
-             "The exact RW is the RW^i -> infinity limit at a cost comparable to a few walks per particle: "
-             "use it where the network is known; the MC walks are for the paper's comparison. " + "; ".join(same)]
+             f"The exact RW (the RW^i -> infinity limit) is {cheaper}: use it where the network is known. " + "; ".join(same)]
     fig.suptitle("Paired study: walks per particle of the Monte Carlo random walk, against the exact RW on the same "
                  "600-grain networks; star = library default", fontsize=9)
     fig.tight_layout(rect=(0, 0.1, 1, 0.95))
