@@ -4,7 +4,7 @@
 # previous run stopped. Seeds are added one at a time over all settings, so whenever it stops
 # every finished seed is a complete set of pairs.
 #   benchmarks/run_paired.sh [SEEDS] [PARTICLES]      (defaults 24 seeds, 600 grains)
-#   STUDIES="sleep neighbor" benchmarks/run_paired.sh 14   (a subset; default: all seven)
+#   STUDIES="sleep neighbor" benchmarks/run_paired.sh 14   (a subset; default: all eight)
 # Then: /usr/bin/python3 scripts/paired_stats.py $OUT  (tables) and scripts/plot_studies.py.
 set -euo pipefail
 seeds=${1:-24}
@@ -19,7 +19,7 @@ mkdir -p "$out"
 start=$SECONDS
 [ -f "$out/contact.csv" ] || "$prog" --study contact --out "$out"
 for s in $(seq 1 "$seeds"); do
-  for study in ${STUDIES:-timestep stiffness hertz hertz_guard sleep neighbor analysis}; do
+  for study in ${STUDIES:-timestep stiffness hertz hertz_guard sleep neighbor analysis walks}; do
     "$prog" --study "$study" --seeds "$s" --particles "$particles" --out "$out" 2>/dev/null
   done
   echo "== seed $s done, $((SECONDS - start)) s"
