@@ -27,7 +27,7 @@ std::vector<StiffnessOption> paper_sets() {
 using grainline::test::error_of;
 }  // namespace
 
-TEST_CASE("choose_stiffness: picks the softest set within the tolerance; a tolerance equal to a deviation admits it") {
+TEST_CASE("choose_stiffness: picks the softest set within the tolerance, and a tolerance equal to a deviation admits it") {
   const auto sets = paper_sets();
   CHECK(choose_stiffness(sets, 0.1).name == "k_n = 1e4");
   CHECK(choose_stiffness(sets, 0.08).name == "k_n = 1e4");  // <= tolerance qualifies
@@ -69,7 +69,7 @@ TEST_CASE("choose_stiffness: no qualifying set, no sets, or bad numbers are erro
   CHECK(error_of([&] { (void)choose_stiffness(sets, 0.1); }).find("measure it first") != std::string::npos);
 }
 
-TEST_CASE("paired_bound: (|delta| + 2 SE) / tolerance, 1 at the edge of the tolerance; bad input is an error") {
+TEST_CASE("paired_bound: (|delta| + 2 SE) / tolerance, 1 at the edge of the tolerance, and bad input is an error") {
   CHECK(paired_bound(-0.3, 0.1, 0.5) == doctest::Approx(1.0).epsilon(1e-12));  // bounded exactly at tolerance
   CHECK(paired_bound(0.3, 0.1, 0.5) == doctest::Approx(1.0).epsilon(1e-12));   // the sign does not matter
   CHECK(paired_bound(0.0, 0.0, 0.05) == 0.0);
