@@ -5,7 +5,9 @@
 # every finished seed is a complete set of pairs.
 #   benchmarks/run_paired.sh [SEEDS] [PARTICLES]      (defaults 24 seeds, 600 grains)
 #   STUDIES="sleep neighbor" benchmarks/run_paired.sh 14   (a subset; default: all eight)
-# Then: /usr/bin/python3 scripts/paired_stats.py $OUT  (tables) and scripts/plot_studies.py.
+# At the end it forms the statistics (scripts/paired_stats.py $OUT --markdown, into
+# $OUT/paired_<N>.txt) and the stiffness chooser's table from them (study_stiffness --paired,
+# into $OUT/../stiffness_choice.csv); the charts: scripts/plot_studies.py.
 set -euo pipefail
 seeds=${1:-24}
 particles=${2:-600}
@@ -13,7 +15,7 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 build=${BUILD_DIR:-$root/build}
 out=${OUT:-$root/docs/speed-accuracy/paired}
 [ -f "$build/CMakeCache.txt" ] || cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DGRAINLINE_BUILD_BENCHMARKS=ON
-cmake --build "$build" --target study_paired -j "${JOBS:-1}"
+cmake --build "$build" --target study_paired study_stiffness -j "${JOBS:-1}"
 prog=$build/benchmarks/study_paired
 mkdir -p "$out"
 start=$SECONDS
@@ -24,3 +26,7 @@ for s in $(seq 1 "$seeds"); do
   done
   echo "== seed $s done, $((SECONDS - start)) s"
 done
+py=/usr/bin/python3
+[ -x "$py" ] || py=python3
+"$py" "$root/scripts/paired_stats.py" "$out" --particles "$particles" --markdown > "$out/paired_$particles.txt"
+[ -f "$out/stiffness_deviation.csv" ] && "$build/benchmarks/study_stiffness" --paired "$out/stiffness_deviation.csv" --out "$out/.."

@@ -5,8 +5,8 @@
 // set's ensemble; the noise floor says how far two ensembles of the same set lie apart by
 // chance. Then contact::choose_stiffness picks the softest set for a few tolerances.
 //   study_stiffness [--quick|--full] [--out DIR] [--seeds S] [--particles N]
-// Writes DIR/stiffness.csv and DIR/stiffness_choice.csv (this unpaired study is the issue-7
-// record). The chooser's table in docs/speed-accuracy.md comes from the paired study instead:
+// Writes DIR/stiffness.csv and DIR/stiffness_choice_unpaired.csv (this unpaired study is the
+// issue-7 record). The chooser's table in docs/speed-accuracy.md comes from the paired study instead:
 //   study_stiffness --paired FILE [--out DIR]
 // reads FILE (paired/stiffness_deviation.csv, written by scripts/paired_stats.py: per linear
 // set the largest (|paired delta| + 2 SE) / tolerance against k_n = 1e6) and writes
@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -64,10 +65,11 @@ SetResult run_set(const std::string& name, const contact::ContactParams& p, int 
 }
 
 /// What contact::choose_stiffness picks from the sets' deviations at each tolerance:
-/// printed, and in stiffness_choice.csv.
+/// printed, and in stiffness_choice_unpaired.csv.
 template <class Args>
 void write_choice(const Args& a, const std::vector<contact::StiffnessOption>& options) {
-  auto choice = bench::open_csv(a, "stiffness_choice.csv",
+  // stiffness_choice.csv is the paired table (--paired); this unpaired one is the issue-7 record.
+  auto choice = bench::open_csv(a, "stiffness_choice_unpaired.csv",
                                 "contact::choose_stiffness on the excess deviations of stiffness.csv (max of field and profile)");
   choice << "tolerance,chosen,chosen_dt_s\n";
   for (double tol : {0.02, 0.05, 0.1, 0.2, 0.3, 0.5}) {
@@ -119,7 +121,7 @@ int paired_choice(const std::string& path, const std::string& out) {
   std::ofstream choice(opath);
   require(choice.good(), "cannot write ", opath);
   choice.precision(8);
-  choice << "# grainline contact::choose_stiffness on " << path
+  choice << "# grainline contact::choose_stiffness on " << std::filesystem::path(path).filename().string()
          << " (deviation = largest (|paired delta| + 2 SE) / tolerance against k_n = 1e6, >= " << pairs
          << " pairs of 600-grain 2D piles; tolerance in the same units)\n";
   choice << "tolerance,chosen,deviation,chosen_dt_s\n";
@@ -219,7 +221,7 @@ static int main_body(int argc, char** argv) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;
   }
-  std::printf("\nwrote %s/stiffness.csv, stiffness_choice.csv\n", a.out.c_str());
+  std::printf("\nwrote %s/stiffness.csv, stiffness_choice_unpaired.csv\n", a.out.c_str());
   return 0;
 }
 
