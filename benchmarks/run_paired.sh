@@ -28,5 +28,8 @@ for s in $(seq 1 "$seeds"); do
 done
 py=/usr/bin/python3
 [ -x "$py" ] || py=python3
-"$py" "$root/scripts/paired_stats.py" "$out" --particles "$particles" --markdown > "$out/paired_$particles.txt"
-[ -f "$out/stiffness_deviation.csv" ] && "$build/benchmarks/study_stiffness" --paired "$out/stiffness_deviation.csv" --out "$out/.."
+rel=$(realpath --relative-to="$root" "$out")  # so that the printed tables name no machine's paths
+(cd "$root" && "$py" scripts/paired_stats.py "$rel" --particles "$particles" --markdown > "$rel/paired_$particles.txt")
+if [ -f "$out/stiffness_deviation.csv" ]; then
+  "$build/benchmarks/study_stiffness" --paired "$out/stiffness_deviation.csv" --out "$out/.."
+fi
