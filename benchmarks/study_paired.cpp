@@ -4,7 +4,7 @@
 // CSV file per finished run, skipped when present, so the study resumes where it stopped.
 // scripts/paired_stats.py forms the paired differences and their standard errors.
 //
-//   study_paired --study timestep|stiffness|hertz|hertz_guard|sleep|neighbor|analysis|walks|contact [--seeds S] [--particles N] [--out DIR]
+//   study_paired --study timestep|stiffness|hertz|hertz_guard|sleep|neighbor|analysis|walks|contact|hertz_restitution [--seeds S] [--particles N] [--out DIR]
 //                [--only SETTING]
 //
 // timestep:  velocity Verlet at dt = t_c/N, N in {5, 10, 20, 50, 100, 200} (reference 200),
@@ -34,6 +34,8 @@
 // walks:     the default pile of each seed poured again ("walks_pile", which must equal
 //            sleep_off) and, on its network, the Monte Carlo RW at 1 ... 300 walks per particle
 //            against the exact RW (amendment of 14:33): one file walks_s<seed>.csv.
+// hertz_restitution: head-on restitution and contact time of a d_p grain on a fixed one at
+//            0.1 ... 3 m/s, linear default against Hertz 1e6 and 2e6 (amendment of 14:52).
 // contact:   head-on restitution and contact time against the closed forms, and the energy
 //            ledger of a 100-grain drop, for every integrator and N (deterministic, no seeds).
 //
@@ -166,7 +168,7 @@ std::vector<Setting> settings_for(const std::string& study) {
       s.back().sort_every = sort;
     }
   } else {
-    program::usage_fail("--study ", study, " (timestep, stiffness, hertz, hertz_guard, sleep, neighbor, analysis, walks or contact)");
+    program::usage_fail("--study ", study, " (timestep, stiffness, hertz, hertz_guard, sleep, neighbor, analysis, walks, contact or hertz_restitution)");
   }
   return s;
 }
@@ -571,6 +573,33 @@ static int main_body(int argc, char** argv) {
       contact_row<integrate::VelocityVerlet>(f, "velocity-verlet", n);
       contact_row<integrate::SymplecticEuler>(f, "symplectic-euler", n);
       contact_row<integrate::Gear<2>>(f, "gear-pc5", n);
+    }
+    return 0;
+  }
+  if (study == "hertz_restitution") {  // amendment of 14:52: head-on on a fixed base grain, no gravity
+    std::ofstream f(out + "/hertz_restitution.csv");
+    f.precision(8);
+    f << "law,kn,gamma_n,impact_speed_m_s,dt_s,restitution,contact_time_s\n";
+    const double r = 0.5 * k_paper_diameter, m = sphere_mass(r, k_paper_density);
+    // m_eff and R_eff of a grain on a fixed partner: the moving grain's mass, half its radius
+    // for equal radii (R_eff = r1 r2 / (r1 + r2)); the collision times below use those.
+    for (double v : {0.1, 0.3, 1.0, 3.0}) {
+      const auto lin = contact::ContactParams::paper_default();
+      const double tcl = contact::hooke_collision_time(lin.kn, lin.gamma_n, m);
+      const auto a = test::head_on<2, contact::HookeHistory, integrate::VelocityVerlet>(contact::HookeHistory(lin),
+                                                                                        tcl / 200, r, v, true, 20);
+      f << "hooke," << lin.kn << ',' << lin.gamma_n << ',' << v << ',' << tcl / 200 << ',' << a.restitution << ','
+        << a.contact_time << '\n';
+      std::printf("hooke 1e5     v %.1f m/s: e %.4f, t_c %.3e s\n", v, a.restitution, a.contact_time);
+      for (double kn : {1e6, 2e6}) {
+        const auto h = contact::ContactParams::from_kn(kn, 8698);
+        const double tch = contact::hertz_collision_time(kn, 0.5 * r, m, v);
+        const auto b = test::head_on<2, contact::HertzHistory, integrate::VelocityVerlet>(contact::HertzHistory(h),
+                                                                                          tch / 200, r, v, true, 20);
+        f << "hertz," << kn << ',' << h.gamma_n << ',' << v << ',' << tch / 200 << ',' << b.restitution << ','
+          << b.contact_time << '\n';
+        std::printf("hertz %.0e v %.1f m/s: e %.4f, t_c %.3e s\n", kn, v, b.restitution, b.contact_time);
+      }
     }
     return 0;
   }
