@@ -4,7 +4,7 @@
 // CSV file per finished run, skipped when present, so the study resumes where it stopped.
 // scripts/paired_stats.py forms the paired differences and their standard errors.
 //
-//   study_paired --study timestep|stiffness|hertz|hertz_guard|sleep|neighbor|analysis|walks|contact|hertz_restitution [--seeds S] [--particles N] [--out DIR]
+//   study_paired --study timestep|stiffness|hertz|hertz_e|hertz_guard|sleep|neighbor|analysis|walks|contact|hertz_restitution [--seeds S] [--particles N] [--out DIR]
 //                [--only SETTING]
 //
 // timestep:  velocity Verlet at dt = t_c/N, N in {5, 10, 20, 50, 100, 200} (reference 200),
@@ -17,6 +17,8 @@
 //            Hertz 1e6 with the source lowered to 15 d_p against the linear default in the same
 //            lowered scene (vv_N50_low); Hertz at dt = t_c/50 of its 3 m/s collision time
 //            (PROTOCOL.md, amendment of 2026-12-17 14:25).
+// hertz_e:   Hertz 2e6 (guard 0.5) and 1e6 (guard 0.8) with gamma_n matched to the linear
+//            default's restitution at 3 m/s (amendment of 14:53), against vv_N50.
 // hertz_guard: the paper's Hertz 1e6 in the protocol's scene with the overlap guard at 0.8
 //            of a radius (amendment of 14:27), against vv_N50.
 // sleep:     skipping settled work (SleepOptions) with its default thresholds and two looser
@@ -93,6 +95,37 @@ double hertz_steps(const contact::ContactParams& p) {
   return 50 * tc_lin / tc;
 }
 
+// Head-on restitution of a d_p grain on a fixed d_p grain at v (no gravity), dt = t_c/200.
+double restitution_on_base(const contact::ContactParams& p, bool hertz, double v) {
+  const double r = 0.5 * k_paper_diameter, m = sphere_mass(r, k_paper_density);
+  if (!hertz) {
+    const double tc = contact::hooke_collision_time(p.kn, p.gamma_n, m);
+    return test::head_on<2, contact::HookeHistory, integrate::VelocityVerlet>(contact::HookeHistory(p), tc / 200, r,
+                                                                              v, true, 20)
+        .restitution;
+  }
+  const double tc = contact::hertz_collision_time(p.kn, 0.5 * r, m, v);
+  return test::head_on<2, contact::HertzHistory, integrate::VelocityVerlet>(contact::HertzHistory(p), tc / 200, r, v,
+                                                                            true, 20)
+      .restitution;
+}
+
+// The Hertz set of k_n whose restitution at 3 m/s (restitution_on_base) equals the linear
+// default's (amendment of 14:53): bisection on log gamma_n, to 1e-4 in e.
+contact::ContactParams hertz_matched(double kn) {
+  const double target = restitution_on_base(contact::ContactParams::paper_default(), false, 3.0);
+  double lo = std::log(1e2), hi = std::log(1e8);  // e(lo) > target > e(hi)
+  contact::ContactParams p = contact::ContactParams::from_kn(kn, std::exp(lo));
+  for (int k = 0; k < 60; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    p = contact::ContactParams::from_kn(kn, std::exp(mid));
+    const double e = restitution_on_base(p, true, 3.0);
+    if (std::abs(e - target) < 1e-4) break;
+    (e > target ? lo : hi) = mid;
+  }
+  return p;
+}
+
 std::vector<Setting> settings_for(const std::string& study) {
   std::vector<Setting> s;
   if (study == "timestep") {
@@ -127,6 +160,13 @@ std::vector<Setting> settings_for(const std::string& study) {
     const auto h1 = contact::ContactParams::paper_stiff();
     s.push_back({"hertz1e6_low", "vv", "hertz", hertz_steps(h1), h1});
     s.back().source_bottom = 15;
+  } else if (study == "hertz_e") {
+    // Hertz at the linear default's restitution (amendment of 14:53).
+    const auto h2 = hertz_matched(2e6);
+    s.push_back({"hertz2e6_e", "vv", "hertz", hertz_steps(h2), h2});
+    const auto h1 = hertz_matched(1e6);
+    s.push_back({"hertz1e6_e_guard80", "vv", "hertz", hertz_steps(h1), h1});
+    s.back().max_overlap = 0.8;
   } else if (study == "hertz_guard") {
     // The paper's Hertz set in the protocol's scene, the overlap guard at 0.8 of a radius
     // (amendment of 14:27: LAMMPS, which the paper ran, has no guard).
@@ -168,7 +208,7 @@ std::vector<Setting> settings_for(const std::string& study) {
       s.back().sort_every = sort;
     }
   } else {
-    program::usage_fail("--study ", study, " (timestep, stiffness, hertz, hertz_guard, sleep, neighbor, analysis, walks, contact or hertz_restitution)");
+    program::usage_fail("--study ", study, " (timestep, stiffness, hertz, hertz_e, hertz_guard, sleep, neighbor, analysis, walks, contact or hertz_restitution)");
   }
   return s;
 }
@@ -599,6 +639,18 @@ static int main_body(int argc, char** argv) {
         f << "hertz," << kn << ',' << h.gamma_n << ',' << v << ',' << tch / 200 << ',' << b.restitution << ','
           << b.contact_time << '\n';
         std::printf("hertz %.0e v %.1f m/s: e %.4f, t_c %.3e s\n", kn, v, b.restitution, b.contact_time);
+      }
+    }
+    for (double kn : {1e6, 2e6}) {  // damping matched to the linear default's e at 3 m/s (amendment of 14:53)
+      const auto h = hertz_matched(kn);
+      for (double v : {0.1, 0.3, 1.0, 3.0}) {
+        const double tch = contact::hertz_collision_time(kn, 0.5 * r, m, v);
+        const auto b = test::head_on<2, contact::HertzHistory, integrate::VelocityVerlet>(contact::HertzHistory(h),
+                                                                                          tch / 200, r, v, true, 20);
+        f << "hertz_matched," << kn << ',' << h.gamma_n << ',' << v << ',' << tch / 200 << ',' << b.restitution << ','
+          << b.contact_time << '\n';
+        std::printf("hertz %.0e matched (gamma_n %.6g) v %.1f m/s: e %.4f, t_c %.3e s\n", kn, h.gamma_n, v,
+                    b.restitution, b.contact_time);
       }
     }
     return 0;
