@@ -83,6 +83,7 @@ struct Setting {
   double source_bottom = 0;  // d_p above the base; 0 = the protocol's (45 for narrow source (b))
   double max_overlap = 0;    // SimulationOptions::max_overlap_fraction; 0 = the library's (0.5)
   int min_seed = 1;          // exploratory settings may run on a few chosen seeds only
+  double hertz_dt = 0;       // > 0: dt (s) given directly (an overdamped linear formula has no t_c)
 };
 
 // Steps per collision for PileConfig (which takes dt from the linear formula at p.kn) such
@@ -162,10 +163,13 @@ std::vector<Setting> settings_for(const std::string& study) {
     s.back().source_bottom = 15;
   } else if (study == "hertz_e") {
     // Hertz at the linear default's restitution (amendment of 14:53).
+    const double m = sphere_mass(0.5 * k_paper_diameter, k_paper_density);
     const auto h2 = hertz_matched(2e6);
-    s.push_back({"hertz2e6_e", "vv", "hertz", hertz_steps(h2), h2});
+    s.push_back({"hertz2e6_e", "vv", "hertz", 50, h2});
+    s.back().hertz_dt = contact::hertz_collision_time(2e6, 0.25 * k_paper_diameter, 0.5 * m, 3.0) / 50;
     const auto h1 = hertz_matched(1e6);
-    s.push_back({"hertz1e6_e_guard80", "vv", "hertz", hertz_steps(h1), h1});
+    s.push_back({"hertz1e6_e_guard80", "vv", "hertz", 50, h1});
+    s.back().hertz_dt = contact::hertz_collision_time(1e6, 0.25 * k_paper_diameter, 0.5 * m, 3.0) / 50;
     s.back().max_overlap = 0.8;
   } else if (study == "hertz_guard") {
     // The paper's Hertz set in the protocol's scene, the overlap guard at 0.8 of a radius
@@ -253,13 +257,17 @@ const char* k_header =
 // The scene of make_pile_2d with the overlap guard at `max_overlap` (> 0): the same
 // simulation (options, dt, law, seed) built again with that one option changed, and the
 // base copied; the inserter is the scene's own.
+// With dt > 0 the simulation takes that dt (the scene is built with the default contact set,
+// which the inserter does not use, and the law's set is put in with the rebuild).
 template <class Law, class Stepper>
-auto make_pile(const deposition::PileConfig& c, double max_overlap) {
-  auto dep = deposition::make_pile_2d<Law, Stepper>(c);
-  if (max_overlap <= 0) return dep;
+auto make_pile(const deposition::PileConfig& c, double max_overlap, double dt = 0) {
+  auto cs = c;
+  if (dt > 0) cs.contact = contact::ContactParams::paper_default();
+  auto dep = deposition::make_pile_2d<Law, Stepper>(cs);
+  if (max_overlap <= 0 && dt <= 0) return dep;
   auto o = dep.sim.options();
-  o.max_overlap_fraction = max_overlap;
-  Simulation<2, Law, Stepper> sim(Law(c.contact), dep.sim.dt(), o);
+  if (max_overlap > 0) o.max_overlap_fraction = max_overlap;
+  Simulation<2, Law, Stepper> sim(Law(c.contact), dt > 0 ? dt : dep.sim.dt(), o);
   sim.rng().reseed(c.seed);
   const auto& p = dep.sim.particles();
   for (std::size_t i = 0; i < p.size(); ++i) sim.add_particle(p.x[i], p.radius[i], p.role[i]);
@@ -298,7 +306,7 @@ void run_pile(const Setting& st, int seed, int particles, const std::string& pat
   std::vector<double> radius_by_id;
   std::uint64_t poured = 0, removed = 0;
   try {
-    auto dep = make_pile<Law, Stepper>(c, st.max_overlap);
+    auto dep = make_pile<Law, Stepper>(c, st.max_overlap, st.hertz_dt);
     deposition::PourOptions po;
     po.time_limit = 20.0;
     // Every grain's radius by id as it is poured (grains that later leave the domain
