@@ -42,10 +42,10 @@ STIFF = ["k1e4", "k1e6", "mu0.25", "mu0.75", "hertz1e6"]
 NOW_REF = "sleep_off"
 SLEEP = ["sleep_off", "sleep_default", "sleep_loose", "sleep_vloose"]
 NEIGHBOR = ["skin0.025", "skin0.05", "sleep_off", "skin0.2", "skin0.4", "sort0"]
-# Hertz against linear (amendments of 14:25 and 14:27): k_n = 2e6 and the paper's 1e6 with the
+# Hertz against linear (amendments of 14:25, 14:27 and 14:53): k_n = 2e6 and the paper's 1e6 with the
 # overlap guard at 0.8 in the protocol's scene, and the paper's 1e6 with the source at 15 d_p
 # against the linear default in that lowered scene; the drop height's effect as context.
-HERTZ = ["hertz2e6", "hertz1e6_guard80"]
+HERTZ = ["hertz2e6", "hertz1e6_guard80", "hertz2e6_e", "hertz1e6_e_guard80"]
 LOW_REF, HERTZ_LOW = "vv_N50_low", ["hertz1e6_low"]
 # The chooser's input (amendment of 14:25, item 3): the linear sets against the stiffest.
 STIFFEST = "k1e6"
