@@ -355,10 +355,11 @@ def plot_paired(d):
                      "t_c/50 kept for the contact level (0.39 % e, 1.8 % ledger); Gear ~2x CPU, unseen, unstable",
                      paired_verdict(sel, "vv_N50"), paired_verdict(sel, "vv_N20"), paired_verdict(sel, "gear_N50")]
         else:
-            lines = ["VERDICT: k_n 1e4 and mu change the pile beyond tolerance (claims rejected); 1e6 vs 1e5 resolved only "
-                     "in coordination (undecided); Hertz vs linear rejected: at guard 0.5 no Hertz pile lands (1e6, 2e6), "
-                     "at 0.8 those that pour spread flat"] + \
-                    [paired_verdict(sel, s) for s in settings if s in ("k1e4", "k1e6", "mu0.25", "mu0.75", "hertz1e6_guard80")]
+            lines = ["VERDICT: k_n 1e4 and mu: beyond tolerance (rejected); 1e6 vs 1e5: only coordination resolved "
+                     "(undecided); Hertz vs linear rejected: paper's damping (e 0.98) makes no heap, at the linear e (0.6 "
+                     "at 3 m/s) flatter piles"] + \
+                    [paired_verdict(sel, s) for s in settings if s in ("k1e4", "k1e6", "mu0.25", "mu0.75", "hertz2e6_e",
+                                                                       "hertz1e6_e_guard80")]
         fig.suptitle(f"Paired study: {title}; 2D narrow-source (b) piles of 600 grains; star = library default",
                      fontsize=9)
         fig.tight_layout(rect=(0, 0.03 * (len(lines) + len(failed)) + 0.02, 1, 0.96))
@@ -502,7 +503,7 @@ def plot_paired_analysis(d, rs, ident):
 NOW_DEFAULT = "sleep_off"  # today's defaults (free flight on), poured again in the sleep study
 PAIRED_LABELS = {"sleep_off": "defaults now (sleep_off)", "sleep_default": "sleep, default thr.", "sleep_loose": "sleep, loose",
                  "sleep_vloose": "sleep, very loose", "sort0": "sort never", "hertz1e6_guard80": "Hertz 1e6, guard 0.8",
-                 "hertz2e6": "Hertz 2e6"}
+                 "hertz2e6": "Hertz 2e6", "hertz2e6_e": "Hertz 2e6, e 0.6", "hertz1e6_e_guard80": "Hertz 1e6, e 0.6"}
 
 
 def knob_status(sel, setting):
