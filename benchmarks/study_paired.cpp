@@ -4,7 +4,7 @@
 // CSV file per finished run, skipped when present, so the study resumes where it stopped.
 // scripts/paired_stats.py forms the paired differences and their standard errors.
 //
-//   study_paired --study timestep|stiffness|sleep|neighbor|analysis|contact [--seeds S] [--particles N] [--out DIR]
+//   study_paired --study timestep|stiffness|hertz|hertz_e|hertz_guard|sleep|neighbor|analysis|walks|contact|hertz_restitution [--seeds S] [--particles N] [--out DIR]
 //                [--only SETTING]
 //
 // timestep:  velocity Verlet at dt = t_c/N, N in {5, 10, 20, 50, 100, 200} (reference 200),
@@ -13,6 +13,14 @@
 // stiffness: linear k_n = 1e4, 1e6 (paper sets), mu = 0.25, 0.75, Hertz 1e6 (paper), each at
 //            t_c/50 of its set; the reference is velocity Verlet at t_c/50 of the default set
 //            (the run "vv_N50" of the time-step study, the same file).
+// hertz:     Hertz at k_n = 2e6 N/m^2 in the protocol's scene (against vv_N50), and the paper's
+//            Hertz 1e6 with the source lowered to 15 d_p against the linear default in the same
+//            lowered scene (vv_N50_low); Hertz at dt = t_c/50 of its 3 m/s collision time
+//            (PROTOCOL.md, amendment of 2026-12-17 14:25).
+// hertz_e:   Hertz 2e6 (guard 0.5) and 1e6 (guard 0.8) with gamma_n matched to the linear
+//            default's restitution at 3 m/s (amendment of 14:53), against vv_N50.
+// hertz_guard: the paper's Hertz 1e6 in the protocol's scene with the overlap guard at 0.8
+//            of a radius (amendment of 14:27), against vv_N50.
 // sleep:     skipping settled work (SleepOptions) with its default thresholds and two looser
 //            sets (those of study_sleep), and "sleep_off" (all defaults: the reference pile
 //            poured again, which must equal vv_N50 bit for bit); observables at the end of the
@@ -25,6 +33,11 @@
 //            sleep_off) and its contact lines computed at every streamline step / scheme and
 //            field cell size (PROTOCOL.md, amendment of 11:58): one file analysis_s<seed>.csv
 //            with a row per setting (perfect pairing: the same pile).
+// walks:     the default pile of each seed poured again ("walks_pile", which must equal
+//            sleep_off) and, on its network, the Monte Carlo RW at 1 ... 300 walks per particle
+//            against the exact RW (amendment of 14:33): one file walks_s<seed>.csv.
+// hertz_restitution: head-on restitution and contact time of a d_p grain on a fixed one at
+//            0.1 ... 3 m/s, linear default against Hertz 1e6 and 2e6 (amendment of 14:52).
 // contact:   head-on restitution and contact time against the closed forms, and the energy
 //            ledger of a 100-grain drop, for every integrator and N (deterministic, no seeds).
 //
@@ -67,7 +80,52 @@ struct Setting {
   bool free_flight = true;
   std::uint32_t sort_every = 50;
   double rest_time = 0;  // s of extra run at rest after the pile is taken, CPU-timed apart
+  double source_bottom = 0;  // d_p above the base; 0 = the protocol's (45 for narrow source (b))
+  double max_overlap = 0;    // SimulationOptions::max_overlap_fraction; 0 = the library's (0.5)
+  int min_seed = 1;          // exploratory settings may run on a few chosen seeds only
+  double hertz_dt = 0;       // > 0: dt (s) given directly (an overdamped linear formula has no t_c)
 };
+
+// Steps per collision for PileConfig (which takes dt from the linear formula at p.kn) such
+// that dt = t_c/50 with t_c the head-on Hertz collision time of two d_p grains at 3 m/s,
+// the landing speed from the source (PROTOCOL.md, amendment of 14:25).
+double hertz_steps(const contact::ContactParams& p) {
+  const double m = sphere_mass(0.5 * k_paper_diameter, k_paper_density);
+  const double tc_lin = contact::hooke_collision_time(p.kn, p.gamma_n, 0.5 * m);
+  const double tc = contact::hertz_collision_time(p.kn, 0.25 * k_paper_diameter, 0.5 * m, 3.0);
+  return 50 * tc_lin / tc;
+}
+
+// Head-on restitution of a d_p grain on a fixed d_p grain at v (no gravity), dt = t_c/200.
+double restitution_on_base(const contact::ContactParams& p, bool hertz, double v) {
+  const double r = 0.5 * k_paper_diameter, m = sphere_mass(r, k_paper_density);
+  if (!hertz) {
+    const double tc = contact::hooke_collision_time(p.kn, p.gamma_n, m);
+    return test::head_on<2, contact::HookeHistory, integrate::VelocityVerlet>(contact::HookeHistory(p), tc / 200, r,
+                                                                              v, true, 20)
+        .restitution;
+  }
+  const double tc = contact::hertz_collision_time(p.kn, 0.5 * r, m, v);
+  return test::head_on<2, contact::HertzHistory, integrate::VelocityVerlet>(contact::HertzHistory(p), tc / 200, r, v,
+                                                                            true, 20)
+      .restitution;
+}
+
+// The Hertz set of k_n whose restitution at 3 m/s (restitution_on_base) equals the linear
+// default's (amendment of 14:53): bisection on log gamma_n, to 1e-4 in e.
+contact::ContactParams hertz_matched(double kn) {
+  const double target = restitution_on_base(contact::ContactParams::paper_default(), false, 3.0);
+  double lo = std::log(1e2), hi = std::log(1e8);  // e(lo) > target > e(hi)
+  contact::ContactParams p = contact::ContactParams::from_kn(kn, std::exp(lo));
+  for (int k = 0; k < 60; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    p = contact::ContactParams::from_kn(kn, std::exp(mid));
+    const double e = restitution_on_base(p, true, 3.0);
+    if (std::abs(e - target) < 1e-4) break;
+    (e > target ? lo : hi) = mid;
+  }
+  return p;
+}
 
 std::vector<Setting> settings_for(const std::string& study) {
   std::vector<Setting> s;
@@ -92,6 +150,38 @@ std::vector<Setting> settings_for(const std::string& study) {
     p.mu = 0.75;
     s.push_back({"mu0.75", "vv", "hooke", 50, p});
     s.push_back({"hertz1e6", "vv", "hertz", 50, contact::ContactParams::paper_stiff()});
+  } else if (study == "hertz") {
+    // Hertz against linear where the guard lets Hertz land (amendment of 14:25): k_n = 2e6
+    // N/m^2 in the protocol's scene (reference vv_N50), and the paper's 1e6 with the source
+    // lowered to 15 d_p, against the linear default in the same lowered scene.
+    const auto h2 = contact::ContactParams::from_kn(2e6, 8698);
+    s.push_back({"hertz2e6", "vv", "hertz", hertz_steps(h2), h2});
+    s.push_back({"vv_N50_low", "vv", "hooke", 50});
+    s.back().source_bottom = 15;
+    const auto h1 = contact::ContactParams::paper_stiff();
+    s.push_back({"hertz1e6_low", "vv", "hertz", hertz_steps(h1), h1});
+    s.back().source_bottom = 15;
+  } else if (study == "hertz_e") {
+    // Hertz at the linear default's restitution (amendment of 14:53).
+    const double m = sphere_mass(0.5 * k_paper_diameter, k_paper_density);
+    const auto h2 = hertz_matched(2e6);
+    s.push_back({"hertz2e6_e", "vv", "hertz", 50, h2});
+    s.back().hertz_dt = contact::hertz_collision_time(2e6, 0.25 * k_paper_diameter, 0.5 * m, 3.0) / 50;
+    const auto h1 = hertz_matched(1e6);
+    s.push_back({"hertz1e6_e_guard80", "vv", "hertz", 50, h1});
+    s.back().hertz_dt = contact::hertz_collision_time(1e6, 0.25 * k_paper_diameter, 0.5 * m, 3.0) / 50;
+    s.back().max_overlap = 0.8;
+  } else if (study == "hertz_guard") {
+    // The paper's Hertz set in the protocol's scene, the overlap guard at 0.8 of a radius
+    // (amendment of 14:27: LAMMPS, which the paper ran, has no guard).
+    const auto h1 = contact::ContactParams::paper_stiff();
+    s.push_back({"hertz1e6_guard80", "vv", "hertz", hertz_steps(h1), h1});
+    s.back().max_overlap = 0.8;
+    // Exploratory (amendment of 14:32): the same at the linear-formula dt (22x smaller), seeds 4-5.
+    s.push_back({"hertz1e6_guard80_dtlin", "vv", "hertz", 50, h1});
+    s.back().max_overlap = 0.8;
+    s.back().min_seed = 4;
+    s.back().max_seed = 5;
   } else if (study == "sleep") {
     // The threshold sets of study_sleep: the default, "loose" and "very loose".
     const std::pair<const char*, SleepOptions> sets[] = {{"sleep_off", SleepOptions{}},
@@ -122,7 +212,7 @@ std::vector<Setting> settings_for(const std::string& study) {
       s.back().sort_every = sort;
     }
   } else {
-    program::usage_fail("--study ", study, " (timestep, stiffness, sleep, neighbor, analysis or contact)");
+    program::usage_fail("--study ", study, " (timestep, stiffness, hertz, hertz_e, hertz_guard, sleep, neighbor, analysis, walks, contact or hertz_restitution)");
   }
   return s;
 }
@@ -164,6 +254,26 @@ const char* k_header =
     "core_packing,coordination,coordination_nr,fabric_anisotropy,fabric_angle_deg,fabric_nyy,r_tilt_deg,"
     "rw_stranded_fraction,profile_x_dp,profile_dem,profile_rw,rebuilds,rest_cpu_s,asleep\n";
 
+// The scene of make_pile_2d with the overlap guard at `max_overlap` (> 0): the same
+// simulation (options, dt, law, seed) built again with that one option changed, and the
+// base copied; the inserter is the scene's own.
+// With dt > 0 the simulation takes that dt (the scene is built with the default contact set,
+// which the inserter does not use, and the law's set is put in with the rebuild).
+template <class Law, class Stepper>
+auto make_pile(const deposition::PileConfig& c, double max_overlap, double dt = 0) {
+  auto cs = c;
+  if (dt > 0) cs.contact = contact::ContactParams::paper_default();
+  auto dep = deposition::make_pile_2d<Law, Stepper>(cs);
+  if (max_overlap <= 0 && dt <= 0) return dep;
+  auto o = dep.sim.options();
+  if (max_overlap > 0) o.max_overlap_fraction = max_overlap;
+  Simulation<2, Law, Stepper> sim(Law(c.contact), dt > 0 ? dt : dep.sim.dt(), o);
+  sim.rng().reseed(c.seed);
+  const auto& p = dep.sim.particles();
+  for (std::size_t i = 0; i < p.size(); ++i) sim.add_particle(p.x[i], p.radius[i], p.role[i]);
+  return decltype(dep){std::move(sim), std::move(dep.inserter), dep.base_top, dep.d, dep.description};
+}
+
 // Called with the pile at the end of the pour and settle (the analysis study).
 using PileHook = std::function<void(const analysis::ContactNetwork<2>&, double base_top)>;
 
@@ -180,6 +290,7 @@ void run_pile(const Setting& st, int seed, int particles, const std::string& pat
   c.free_flight = st.free_flight;
   c.sort_every_rebuilds = st.sort_every;
   c.source = deposition::PileSource::narrow_b;
+  c.source_bottom = st.source_bottom;
   // The batch protocol (SPEC §5: the next batch once the region is clear): its random
   // draws do not depend on the dynamics, so paired runs pour the same grains at the same
   // places. Fix pour tests overlaps against grains still near the region, which differ
@@ -195,7 +306,7 @@ void run_pile(const Setting& st, int seed, int particles, const std::string& pat
   std::vector<double> radius_by_id;
   std::uint64_t poured = 0, removed = 0;
   try {
-    auto dep = deposition::make_pile_2d<Law, Stepper>(c);
+    auto dep = make_pile<Law, Stepper>(c, st.max_overlap, st.hertz_dt);
     deposition::PourOptions po;
     po.time_limit = 20.0;
     // Every grain's radius by id as it is poured (grains that later leave the domain
@@ -209,7 +320,8 @@ void run_pile(const Setting& st, int seed, int particles, const std::string& pat
       }
     };
     const double t0 = cpu_seconds();
-    PairedInserter<decltype(dep.inserter)> ins{dep.inserter, 45 * k_paper_diameter,
+    const double bottom = (st.source_bottom > 0 ? st.source_bottom : 45.0) * k_paper_diameter;
+    PairedInserter<decltype(dep.inserter)> ins{dep.inserter, bottom,
                                                0.5 * c.sizes.max_diameter() * 1.0001};
     const auto res = deposition::pour_and_settle(dep.sim, ins, po);
     cpu = cpu_seconds() - t0;
@@ -388,6 +500,53 @@ void analysis_rows(const analysis::ContactNetwork<2>& net, double base_top, int 
   std::filesystem::rename(path + ".tmp", path);
 }
 
+// ---- walks per particle of the Monte Carlo RW, on one pile's network (amendment of 14:33)
+const int k_walks[] = {1, 3, 10, 25, 100, 300};
+
+void walks_rows(const analysis::ContactNetwork<2>& net, int seed, const std::string& path) {
+  const analysis::DownwardGraph<2> g(net);
+  const auto coords = bench::base_coords(net);
+  analysis::BaseStressOptions<2> bo;
+  bo.axis = analysis::Lateral<2>(0.0);
+  auto profile = [&](const analysis::RandomWalkResult& r) {
+    return analysis::base_stress_profile(net, std::span<const double>(r.boundary_load), coords, bo).value;
+  };
+  // Repeated until >= 0.05 CPU s, so that the clock resolves it; the last result is kept.
+  auto timed = [](auto&& f) {
+    int reps = 0;
+    const double t0 = cpu_seconds();
+    analysis::RandomWalkResult r;
+    do {
+      r = f();
+      ++reps;
+    } while (cpu_seconds() - t0 < 0.05);
+    return std::make_pair(r, (cpu_seconds() - t0) / reps);
+  };
+  const auto [ex, ex_cpu] = timed([&] { return analysis::random_walk_exact(net, g); });
+  const auto pex = profile(ex);
+  double den = 0;
+  for (double x : pex)
+    if (std::isfinite(x)) den += x * x;
+  const double ex_stranded = ex.stranded_weight() / ex.source_weight;
+  std::ofstream f(path + ".tmp");
+  f << "setting,seed,walks_per_source,cpu_s,exact_cpu_s,profile_err,stranded_err,exact_stranded_fraction\n";
+  f.precision(10);
+  for (int w : k_walks) {
+    analysis::MonteCarloOptions mo;
+    mo.walks_per_source = w;
+    mo.seed = static_cast<std::uint64_t>(seed);
+    const auto [mc, cpu] = timed([&] { return analysis::random_walk_monte_carlo(net, g, mo); });
+    const auto pmc = profile(mc);
+    double num = 0;
+    for (std::size_t k = 0; k < pmc.size() && k < pex.size(); ++k)
+      if (std::isfinite(pmc[k]) && std::isfinite(pex[k])) num += (pmc[k] - pex[k]) * (pmc[k] - pex[k]);
+    f << "mc_w" << w << ',' << seed << ',' << w << ',' << cpu << ',' << ex_cpu << ',' << std::sqrt(num / den) << ','
+      << mc.stranded_weight() / mc.source_weight - ex_stranded << ',' << ex_stranded << '\n';
+  }
+  f.close();
+  std::filesystem::rename(path + ".tmp", path);
+}
+
 // ---- contact-level: head-on and the drop's ledger (deterministic)
 template <class Stepper>
 double drop_balance(double n) {
@@ -465,6 +624,45 @@ static int main_body(int argc, char** argv) {
     }
     return 0;
   }
+  if (study == "hertz_restitution") {  // amendment of 14:52: head-on on a fixed base grain, no gravity
+    std::ofstream f(out + "/hertz_restitution.csv");
+    f.precision(8);
+    f << "law,kn,gamma_n,impact_speed_m_s,dt_s,restitution,contact_time_s\n";
+    const double r = 0.5 * k_paper_diameter, m = sphere_mass(r, k_paper_density);
+    // m_eff and R_eff of a grain on a fixed partner: the moving grain's mass, half its radius
+    // for equal radii (R_eff = r1 r2 / (r1 + r2)); the collision times below use those.
+    for (double v : {0.1, 0.3, 1.0, 3.0}) {
+      const auto lin = contact::ContactParams::paper_default();
+      const double tcl = contact::hooke_collision_time(lin.kn, lin.gamma_n, m);
+      const auto a = test::head_on<2, contact::HookeHistory, integrate::VelocityVerlet>(contact::HookeHistory(lin),
+                                                                                        tcl / 200, r, v, true, 20);
+      f << "hooke," << lin.kn << ',' << lin.gamma_n << ',' << v << ',' << tcl / 200 << ',' << a.restitution << ','
+        << a.contact_time << '\n';
+      std::printf("hooke 1e5     v %.1f m/s: e %.4f, t_c %.3e s\n", v, a.restitution, a.contact_time);
+      for (double kn : {1e6, 2e6}) {
+        const auto h = contact::ContactParams::from_kn(kn, 8698);
+        const double tch = contact::hertz_collision_time(kn, 0.5 * r, m, v);
+        const auto b = test::head_on<2, contact::HertzHistory, integrate::VelocityVerlet>(contact::HertzHistory(h),
+                                                                                          tch / 200, r, v, true, 20);
+        f << "hertz," << kn << ',' << h.gamma_n << ',' << v << ',' << tch / 200 << ',' << b.restitution << ','
+          << b.contact_time << '\n';
+        std::printf("hertz %.0e v %.1f m/s: e %.4f, t_c %.3e s\n", kn, v, b.restitution, b.contact_time);
+      }
+    }
+    for (double kn : {1e6, 2e6}) {  // damping matched to the linear default's e at 3 m/s (amendment of 14:53)
+      const auto h = hertz_matched(kn);
+      for (double v : {0.1, 0.3, 1.0, 3.0}) {
+        const double tch = contact::hertz_collision_time(kn, 0.5 * r, m, v);
+        const auto b = test::head_on<2, contact::HertzHistory, integrate::VelocityVerlet>(contact::HertzHistory(h),
+                                                                                          tch / 200, r, v, true, 20);
+        f << "hertz_matched," << kn << ',' << h.gamma_n << ',' << v << ',' << tch / 200 << ',' << b.restitution << ','
+          << b.contact_time << '\n';
+        std::printf("hertz %.0e matched (gamma_n %.6g) v %.1f m/s: e %.4f, t_c %.3e s\n", kn, h.gamma_n, v,
+                    b.restitution, b.contact_time);
+      }
+    }
+    return 0;
+  }
   if (study == "analysis") {
     const std::string dir = out + "/runs_" + std::to_string(particles);
     std::filesystem::create_directories(dir);
@@ -478,6 +676,19 @@ static int main_body(int argc, char** argv) {
     }
     return 0;
   }
+  if (study == "walks") {
+    const std::string dir = out + "/runs_" + std::to_string(particles);
+    std::filesystem::create_directories(dir);
+    Setting pile{"walks_pile", "vv", "hooke", 50};  // today's defaults, as sleep_off
+    for (int s = 1; s <= seeds; ++s) {
+      const std::string path = dir + "/walks_s" + std::to_string(s) + ".csv";
+      if (std::filesystem::exists(path)) continue;
+      run_pile<contact::HookeHistory, integrate::VelocityVerlet>(
+          pile, s, particles, dir + "/walks_pile_s" + std::to_string(s) + ".csv",
+          [&](const analysis::ContactNetwork<2>& net, double) { walks_rows(net, s, path); });
+    }
+    return 0;
+  }
   const auto sets = settings_for(study);
   const std::string dir = out + "/runs_" + std::to_string(particles);
   std::filesystem::create_directories(dir);
@@ -485,7 +696,7 @@ static int main_body(int argc, char** argv) {
   // pairs for every setting.
   for (int s = 1; s <= seeds; ++s)
     for (const auto& st : sets) {
-      if ((!only.empty() && st.name != only) || s > st.max_seed) continue;
+      if ((!only.empty() && st.name != only) || s > st.max_seed || s < st.min_seed) continue;
       const std::string path = dir + "/" + st.name + "_s" + std::to_string(s) + ".csv";
       if (std::filesystem::exists(path)) continue;
       run_setting(st, s, particles, path);

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Paired statistics of the issue-19 studies (docs/speed-accuracy/paired/PROTOCOL.md).
 
-    paired_stats.py DIR [--particles N]
+    paired_stats.py DIR [--particles N] [--markdown] [--doc STUDY,...]
 
 Reads DIR/runs_<N>/<setting>_s<seed>.csv (one pile each, benchmarks/study_paired.cpp) and
 writes DIR/paired_<N>.csv: for every setting and observable, against its reference, the
@@ -42,8 +42,19 @@ STIFF = ["k1e4", "k1e6", "mu0.25", "mu0.75", "hertz1e6"]
 NOW_REF = "sleep_off"
 SLEEP = ["sleep_off", "sleep_default", "sleep_loose", "sleep_vloose"]
 NEIGHBOR = ["skin0.025", "skin0.05", "sleep_off", "skin0.2", "skin0.4", "sort0"]
+# Hertz against linear (amendments of 14:25, 14:27 and 14:53): k_n = 2e6 and the paper's 1e6 with the
+# overlap guard at 0.8 in the protocol's scene, and the paper's 1e6 with the source at 15 d_p
+# against the linear default in that lowered scene; the drop height's effect as context.
+HERTZ = ["hertz2e6", "hertz1e6_guard80", "hertz2e6_e", "hertz1e6_e_guard80"]
+LOW_REF, HERTZ_LOW = "vv_N50_low", ["hertz1e6_low"]
+# The chooser's input (amendment of 14:25, item 3): the linear sets against the stiffest.
+STIFFEST = "k1e6"
+LINEAR_SETS = [("hooke 1e4", "k1e4", 1e4, 864.0), ("hooke 1e5", STIFF_REF, 1e5, 2750.0),
+               ("hooke 1e6", STIFFEST, 1e6, 8698.0)]
 # (study, reference, settings): every measured comparison, in the order of the tables.
-GROUPS = [("timestep", TIMESTEP_REF, TIMESTEP), ("stiffness", STIFF_REF, STIFF), ("sleep", STIFF_REF, SLEEP),
+GROUPS = [("timestep", TIMESTEP_REF, TIMESTEP), ("stiffness", STIFF_REF, STIFF), ("hertz", STIFF_REF, HERTZ),
+          ("hertz_low", LOW_REF, HERTZ_LOW), ("drop_height", STIFF_REF, [LOW_REF]),
+          ("stiffness_vs_stiffest", STIFFEST, [STIFF_REF, "k1e4"]), ("sleep", STIFF_REF, SLEEP),
           ("neighbor", STIFF_REF, NEIGHBOR), ("sleep_vs_now", NOW_REF, SLEEP[1:]),
           ("neighbor_vs_now", NOW_REF, [x for x in NEIGHBOR if x != NOW_REF])]
 # (study, setting, the run it should equal bit for bit): compared column by column.
@@ -51,6 +62,11 @@ IDENTITY = [("neighbor", "kd0.1", STIFF_REF), ("neighbor", "ffoff0.1", STIFF_REF
             ("neighbor", "kd0.1_sort0", "sort0"), ("neighbor", "ffoff0.1_sort0", "sort0"),
             ("sleep", "sleep_off", STIFF_REF)]
 IDENTITY.append(("analysis", "analysis_pile", NOW_REF))
+IDENTITY.append(("walks", "walks_pile", NOW_REF))
+# Walks per particle of the Monte Carlo RW (amendment of 14:33): one file per seed, a row per
+# RW^i, each the MC error against the exact RW on the same network. (column, tolerance, label)
+WALKS_FILE = re.compile(r"walks_s\d+\.csv")
+WALKS_OBS = [("profile_err", 0.05, "base-stress profile vs exact RW"), ("stranded_err", 0.005, "stranded weight vs exact")]
 # The analysis knobs (amendment of 11:58): one file per seed, a row per setting, all on the
 # same pile. (column, tolerance, label); settings against their reference.
 ANALYSIS_FILE = re.compile(r"analysis_s\d+\.csv")
@@ -67,8 +83,8 @@ NOT_COMPARED = {"setting", "cpu_s", "rebuilds", "rest_cpu_s", "asleep"}
 def load(dirname):
     runs = {}
     for path in glob.glob(os.path.join(dirname, "*_s*.csv")):
-        if ANALYSIS_FILE.fullmatch(os.path.basename(path)):
-            continue  # the analysis study's rows (load_analysis)
+        if ANALYSIS_FILE.fullmatch(os.path.basename(path)) or WALKS_FILE.fullmatch(os.path.basename(path)):
+            continue  # the analysis and walks studies' rows (load_analysis, walks_stats)
         with open(path) as f:
             rows = list(csv.DictReader(f))
         if not rows:
@@ -308,6 +324,92 @@ def compare(runs, setting, ref, study=""):
     return out
 
 
+def walks_stats(dirname, path):
+    """Per RW^i: the mean MC error over the piles +- SE, the criterion, the CPU (PROTOCOL.md,
+    amendment of 14:33). Written to `path`; returns the rows."""
+    by = {}
+    for p in glob.glob(os.path.join(dirname, "walks_s*.csv")):
+        if not WALKS_FILE.fullmatch(os.path.basename(p)):
+            continue
+        with open(p) as f:
+            for r in csv.DictReader(f):
+                by.setdefault(int(r["walks_per_source"]), []).append(r)
+    out = []
+    for w in sorted(by):
+        rs = by[w]
+        for col, tol, label in WALKS_OBS:
+            xs = [fnum(r, col) for r in rs]
+            xs = [x for x in xs if math.isfinite(x)]
+            n = len(xs)
+            m = mean(xs) if n else float("nan")
+            se = sd(xs) / math.sqrt(n) if n > 1 else float("nan")
+            out.append(dict(setting="mc_w%d" % w, walks_per_source=w, observable=col, label=label, n=n,
+                            cpu_s=mean_of(rs, "cpu_s"), exact_cpu_s=mean_of(rs, "exact_cpu_s"), tolerance=tol,
+                            delta=m, se=se, verdict=verdict(m, se, tol, n), seeds_needed=seeds_needed(n, m, se, tol)))
+    cols = ["setting", "walks_per_source", "observable", "n", "cpu_s", "exact_cpu_s", "tolerance", "delta", "se", "verdict",
+            "seeds_needed"]
+    with open(path, "w", newline="") as f:
+        w_ = csv.DictWriter(f, fieldnames=cols, extrasaction="ignore")
+        w_.writeheader()
+        for r in out:
+            w_.writerow(r)
+    for r in out:
+        print("  [walks] RW^i %4d  %-34s n %2d  mean %+10.4g  SE %9.3g  tol %-6g %-18s MC %.3g ms (exact %.3g ms)" % (
+            r["walks_per_source"], r["label"], r["n"], r["delta"], r["se"], r["tolerance"], r["verdict"],
+            1e3 * r["cpu_s"], 1e3 * r["exact_cpu_s"]))
+    print("wrote", path)
+    return out
+
+
+def paired_bound(r):
+    """(|delta| + 2 SE) / tol: the ~97.5 % bound on the deviation in units of its tolerance
+    (<= 1: within tolerance). Profiles: delta is the raw distance, as the criterion's "within"."""
+    return (abs(r["delta"]) + 2 * r["se"]) / r["tolerance"]
+
+
+def stiffness_deviation(rows, runs, path):
+    """The deviation fed to contact::choose_stiffness (PROTOCOL.md, amendment of 14:25, item 3):
+    per linear set, the largest paired bound over the criterion's observables against the
+    stiffest set (0 for the stiffest itself). A set with a failed pile or < 6 pairs is no
+    candidate. Written to `path`; benchmarks/study_stiffness --paired reads it."""
+    out = []
+    for name, setting, kn, gamma_n in LINEAR_SETS:
+        if setting == STIFFEST:
+            n = sum(1 for r in runs.get(setting, {}).values() if ok(r))
+            failed = sum(1 for r in runs.get(setting, {}).values() if not ok(r))
+            out.append(dict(set=name, setting=setting, kn=kn, gamma_n=gamma_n, reference=STIFFEST, n=n,
+                            failed=failed, candidate=int(failed == 0 and n >= MIN_PAIRS), deviation=0.0,
+                            worst_observable="(reference)", worst_delta=0.0, worst_se=0.0, worst_tolerance=float("nan")))
+            continue
+        sel = [r for r in rows if r["study"] == "stiffness_vs_stiffest" and r["setting"] == setting]
+        if not sel:
+            continue
+        good = [r for r in sel if math.isfinite(r["delta"]) and math.isfinite(r["se"])]
+        worst = max(good, key=paired_bound) if good else None
+        n, failed = sel[0]["n"], sel[0]["failed"]
+        out.append(dict(set=name, setting=setting, kn=kn, gamma_n=gamma_n, reference=STIFFEST, n=n, failed=failed,
+                        candidate=int(failed == 0 and n >= MIN_PAIRS and worst is not None),
+                        deviation=paired_bound(worst) if worst else float("nan"),
+                        worst_observable=worst["observable"] if worst else "", worst_delta=worst["delta"] if worst else float("nan"),
+                        worst_se=worst["se"] if worst else float("nan"),
+                        worst_tolerance=worst["tolerance"] if worst else float("nan")))
+    cols = ["set", "setting", "kn", "gamma_n", "reference", "n", "failed", "candidate", "deviation", "worst_observable",
+            "worst_delta", "worst_se", "worst_tolerance"]
+    with open(path, "w", newline="") as f:
+        f.write("# deviation = max over the criterion's observables of (|paired delta| + 2 SE) / tolerance against %s "
+                "(scripts/paired_stats.py; PROTOCOL.md amendment of 2026-12-17 14:25, item 3)\n" % STIFFEST)
+        w = csv.DictWriter(f, fieldnames=cols, extrasaction="ignore")
+        w.writeheader()
+        for r in out:
+            w.writerow(r)
+    print("\n== deviation fed to contact::choose_stiffness (bound in tolerance units, against %s):" % STIFFEST)
+    for r in out:
+        print("  %-10s n %2d (failed %d) deviation %6.3g  worst %s (%+.3g +- %.3g, tol %g)" % (
+            r["set"], r["n"], r["failed"], r["deviation"], r["worst_observable"], r["worst_delta"], r["worst_se"],
+            r["worst_tolerance"]))
+    print("wrote", path)
+
+
 def main():
     args = sys.argv[1:]
     if not args:
@@ -401,8 +503,52 @@ def main():
         print("  %-28s delta %+10.4g  SE %9.3g  (unpaired %9.3g)  rho %5.2f  tol %-6g %s" % (
             r["label"], r["delta"], r["se"], r["se_unpaired"], r["correlation"], r["tolerance"], r["verdict"]))
     print("\nwrote", path)
+    if STIFFEST in runs:
+        stiffness_deviation(rows, runs, os.path.join(d, "stiffness_deviation.csv"))
+    if glob.glob(os.path.join(d, "runs_" + particles, "walks_s*.csv")):
+        print("\n== walks per particle of the Monte Carlo RW (error against the exact RW, same networks):")
+        walks_stats(os.path.join(d, "runs_" + particles), os.path.join(d, "paired_%s_walks.csv" % particles))
     if "--markdown" in args:
         markdown(rows, os.path.join(d, "paired_%s.md" % particles))
+    if "--doc" in args:  # the docs' table of these studies (comma-separated), e.g. --doc stiffness,hertz
+        print()
+        doc_table(rows, args[args.index("--doc") + 1].split(","))
+
+
+DOC_OBS = ["phi_r_deg", "H_P_dp", "core_packing", "coordination", "fabric_anisotropy", "r_tilt_deg",
+           "rw_stranded_fraction", "profile_dem", "profile_rw"]
+
+
+def doc_table(rows, studies):
+    """The table of docs/speed-accuracy.md for `studies`: a row per setting, Δ ± SE and the
+    verdict (✓ within, ✗ beyond, ? undecided, R resolved at >= 3 SE)."""
+    sym = {"within": "✓", "beyond": "✗", "undecided": "?", "resolved": "R"}
+    print("| setting | against | n (failed) | CPU s/pile | " + " | ".join(DOC_OBS) + " |")
+    print("|---" * (len(DOC_OBS) + 4) + "|")
+    seen = []
+    for r in rows:
+        if r["study"] in studies and (r["study"], r["setting"]) not in seen:
+            seen.append((r["study"], r["setting"]))
+    for st, setting in seen:
+        sel = {r["observable"]: r for r in rows if r["study"] == st and r["setting"] == setting}
+        h = sel["phi_r_deg"]
+        cells = []
+        for o in DOC_OBS:
+            r = sel.get(o)
+            if r is None or r["n"] == 0 or not math.isfinite(r["delta"]):
+                cells.append("—")
+                continue
+            v = r["verdict"].split("+")
+            mark = "".join(sym[x] for x in v if x != "resolved") + ("R" if "resolved" in v else "")
+            cells.append("%s ± %s %s" % (fmt(r["delta"], 2), fmt(r["se"], 2), mark))
+        print("| %s | %s | %d (%d) | %s | %s |" % (setting, h["reference"], h["n"], h["failed"], fmt(h["cpu_s"]),
+                                                 " | ".join(cells)))
+    scal = [o for o in DOC_OBS if not o.startswith("profile")]
+    print("\n| setting (ρ of the pairs) | " + " | ".join(scal) + " |")
+    print("|---" * (len(scal) + 1) + "|")
+    for st, setting in seen:
+        sel = {r["observable"]: r for r in rows if r["study"] == st and r["setting"] == setting}
+        print("| %s | %s |" % (setting, " | ".join(fmt(sel[o]["correlation"], 2) for o in scal)))
 
 
 def fmt(x, digits=3):

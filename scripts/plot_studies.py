@@ -253,25 +253,44 @@ def paired_verdict(sel, setting):
     return out
 
 
-def plot_paired_panel(ax, sel, obs, label, default, xscale="log"):
+def plot_paired_panel(ax, sel, obs, label, default, xscale="log", off_scale=()):
+    """off_scale: settings drawn at the panel's edge with their value written beside them
+    when they lie far outside the others' range (the Hertz piles that spread flat)."""
     rs = [r for r in sel if r["observable"] == obs and num(r, "n") > 0]
     tol = num(rs[0], "tolerance") if rs else math.nan
     if math.isfinite(tol):
         ax.axhspan(-tol, tol, color="0.9", zorder=0, label=f"tolerance +-{tol:g}")
     ax.axhline(0, color="0.5", lw=0.8)
+    inside = [r for r in rs if r["setting"] not in off_scale and math.isfinite(num(r, "delta"))]
+    span = max([abs(num(r, "delta")) + 2 * (num(r, "se") if math.isfinite(num(r, "se")) else 0) for r in inside] +
+               ([tol] if math.isfinite(tol) else []) + [1e-12]) * 1.3
+    clipped = False
     for r in rs:
         x, y, se = num(r, "cpu_s"), num(r, "delta"), num(r, "se")
         if not math.isfinite(y):
             continue
         st = r["setting"]
+        if st in off_scale:
+            clipped = True  # the panel keeps the others' range; this point's band may run off it
+            if abs(y) > span:
+                yc = math.copysign(0.93 * span, y)
+                ax.plot([x], [yc], "v" if y < 0 else "^", color="C4", ms=7)
+                ax.annotate(f"{PAIRED_LABELS.get(st, st)}: {y:+.3g} +- {2 * se:.2g}", (x, yc), fontsize=6,
+                            xytext=(-4, -9 if y < 0 else 4), textcoords="offset points", ha="right", color="C4")
+                clipped = True
+                continue
         mk = "*" if st == default else ("s" if st.startswith("gear") else ("D" if st.startswith("euler") else "o"))
         col = "C3" if st == default else ("C2" if st.startswith("gear") else ("C1" if st.startswith("euler") else "C0"))
+        if st.startswith("hertz"):
+            mk, col = "^", "C4"
         ax.errorbar([x], [y], yerr=[2 * se if math.isfinite(se) else 0], fmt=mk, color=col, ms=10 if st == default else 5,
                     capsize=2)
         ax.annotate(PAIRED_LABELS.get(st, st.replace("vv_", "").replace("_N", " N")), (x, y), fontsize=6, xytext=(3, 3),
                     textcoords="offset points")
         if obs.startswith("profile") and math.isfinite(num(r, "se_unpaired")):
             ax.plot([x], [num(r, "se_unpaired")], "_", color="0.3", ms=12)  # the noise-only expectation
+    if clipped:
+        ax.set_ylim(-span, span)
     ax.set_xscale(xscale)
     if xscale == "log":
         ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
@@ -294,7 +313,8 @@ def plot_paired(d):
     for study, ref, default, title in (
             ("timestep", "vv_N200", "vv_N50", "time step and integrator, paired against velocity Verlet at t_c/200"),
             ("stiffness", "vv_N50", None, "stiffness, friction, Hertz, paired against the default (k_n = 1e5, mu = 0.5)")):
-        sel = [r for r in rs if r.get("study", study) == study and r["reference"] == ref]
+        studies = (study, "hertz") if study == "stiffness" else (study,)
+        sel = [r for r in rs if r.get("study", study) in studies and r["reference"] == ref]
         if not sel:
             continue
         fig, axes = plt.subplots(2, 5, figsize=(17, 7.5))
@@ -321,7 +341,7 @@ def plot_paired(d):
                 if ref_cpu:
                     a.plot([ref_cpu[0]], [0], "*", color="C3", ms=11, zorder=5)
         for a, (o, label) in zip(axes[1:], obs):
-            plot_paired_panel(a, sel, o, label, default)
+            plot_paired_panel(a, sel, o, label, default, off_scale=("hertz1e6_guard80",))
         settings = []
         for r in sel:
             if r["setting"] not in settings:
@@ -329,14 +349,17 @@ def plot_paired(d):
         failed = [f"{r['setting']} failed {r['failed']}x: {r['first_error'][:90]}" for r in sel
                   if r["observable"] == "phi_r_deg" and num(r, "failed") > 0]
         if study == "timestep":
-            lines = ["VERDICT: no pile observable resolves the time step or the integrator (|delta| < 3 SE everywhere); "
-                     "at t_c/50 coordination and R_P are bounded within tolerance (27 pairs); t_c/50 kept for the contact level (0.39 % in e, "
-                     "1.8 % ledger); Gear: 11x better per collision, 1.9x the CPU, not seen by the pile, and unstable",
+            n50 = next((int(num(r, "n")) for r in sel if r["setting"] == "vv_N50" and r["observable"] == "phi_r_deg"), 0)
+            lines = ["VERDICT: nothing resolved (|delta| < 3 SE everywhere); "
+                     f"at t_c/50 ({n50} pairs) phi_r, H_P, R_P, coordination, DEM profile bounded within tolerance; "
+                     "t_c/50 kept for the contact level (0.39 % e, 1.8 % ledger); Gear ~2x CPU, unseen, unstable",
                      paired_verdict(sel, "vv_N50"), paired_verdict(sel, "vv_N20"), paired_verdict(sel, "gear_N50")]
         else:
-            lines = ["VERDICT: k_n 1e4 and mu change the pile beyond tolerance (claims rejected); 1e6 vs 1e5 resolved only "
-                     "in coordination (not contradicted, not confirmed); Hertz 1e6 cannot land grains from 45 d_p"] + \
-                    [paired_verdict(sel, s) for s in settings if s in ("k1e4", "k1e6", "mu0.25", "mu0.75")]
+            lines = ["VERDICT: k_n 1e4 and mu: beyond tolerance (rejected); 1e6 vs 1e5: only coordination resolved "
+                     "(undecided); Hertz vs linear rejected: paper's damping (e 0.98) makes no heap, at the linear e (0.6 "
+                     "at 3 m/s) flatter piles"] + \
+                    [paired_verdict(sel, s) for s in settings if s in ("k1e4", "k1e6", "mu0.25", "mu0.75", "hertz2e6_e",
+                                                                       "hertz1e6_e_guard80")]
         fig.suptitle(f"Paired study: {title}; 2D narrow-source (b) piles of 600 grains; star = library default",
                      fontsize=9)
         fig.tight_layout(rect=(0, 0.03 * (len(lines) + len(failed)) + 0.02, 1, 0.96))
@@ -352,9 +375,67 @@ def plot_paired(d):
     for study in ("sleep", "neighbor"):
         if any(r.get("study") == study for r in rs):
             plot_paired_knob(d, study, rs, ident)
+    w_path = os.path.join(pdir, "paired_600_walks.csv")
+    if os.path.exists(w_path):
+        plot_paired_walks(d, rows(w_path), [r for r in ident if r.get("study") == "walks"])
     an_path = os.path.join(pdir, "paired_600_analysis.csv")
     if os.path.exists(an_path):
         plot_paired_analysis(d, rows(an_path), [r for r in ident if r.get("study") == "analysis"])
+
+
+def plot_paired_walks(d, rs, ident):
+    """Walks per particle of the Monte Carlo RW: its error against the exact RW on the same
+    networks against its CPU per pile (PROTOCOL.md, amendment of 14:33)."""
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6))
+    default = 25
+    for a, (obs, label) in zip(axes, (("profile_err", "base-stress profile: |MC - exact| / |exact|"),
+                                      ("stranded_err", "stranded weight: MC - exact (fraction)"))):
+        sel = [r for r in rs if r["observable"] == obs and num(r, "n") > 0]
+        if not sel:
+            continue
+        tol = num(sel[0], "tolerance")
+        a.axhspan(-tol if obs == "stranded_err" else 0, tol, color="0.9", zorder=0, label=f"tolerance {tol:g}")
+        a.axhline(0, color="0.5", lw=0.8)
+        xs = [1e3 * num(r, "cpu_s") for r in sel]
+        ys = [num(r, "delta") for r in sel]
+        es = [2 * num(r, "se") for r in sel]
+        a.errorbar(xs, ys, yerr=es, fmt="o-", color="C0", capsize=2, label="Monte Carlo, mean over piles +- 2 SE")
+        for r, x, y in zip(sel, xs, ys):
+            w = int(num(r, "walks_per_source"))
+            if w == default:
+                a.plot([x], [y], "*", color="C3", ms=13, zorder=5, label=f"default RW^i = {default}")
+            a.annotate(f"RW^i {w}", (x, y), fontsize=7, xytext=(3, 4), textcoords="offset points")
+        ex = 1e3 * num(sel[0], "exact_cpu_s")
+        a.axvline(ex, color="C2", ls="--", lw=1, label=f"exact RW: {ex:.2g} ms, error 0")
+        a.set_xscale("log")
+        a.set_xlabel("CPU ms per pile (one 600-grain network)", fontsize=8)
+        a.set_title(label, fontsize=9)
+        a.grid(alpha=0.3)
+        a.legend(fontsize=6)
+        a.tick_params(labelsize=7)
+    n = max([int(num(r, "n")) for r in rs] + [0])
+    status = []
+    for w in sorted({int(num(r, "walks_per_source")) for r in rs}):
+        vs = [r["verdict"] for r in rs if int(num(r, "walks_per_source")) == w]
+        status.append(f"{w}: " + ("within" if all("within" in v for v in vs) else
+                                  ("BEYOND" if any("beyond" in v for v in vs) else "undecided")))
+    same = [f"{r['setting']} = {r['against']} on {r['identical']} of {r['seeds']} piles" for r in ident]
+    ex = [num(r, "exact_cpu_s") for r in rs]
+    w1 = [num(r, "cpu_s") for r in rs if int(num(r, "walks_per_source")) == min(int(num(x, "walks_per_source")) for x in rs)]
+    cheaper = f"{w1[0] / ex[0]:.1f}x cheaper than the fewest walks" if ex and w1 and ex[0] > 0 else ""
+    lines = [f"VERDICT ({n} networks; within = mean error + 2 SE <= tolerance in both observables): " + "; ".join(status),
+             f"The exact RW (the RW^i -> infinity limit) is {cheaper}: use it where the network is known. " + "; ".join(same)]
+    fig.suptitle("Paired study: walks per particle of the Monte Carlo random walk, against the exact RW on the same "
+                 "600-grain networks; star = library default", fontsize=9)
+    fig.tight_layout(rect=(0, 0.1, 1, 0.95))
+    y = 0.01
+    for t in reversed(lines):
+        fig.text(0.01, y, t[:200], fontsize=7)
+        y += 0.04
+    out = os.path.join(d, "paired_walks.png")
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    print(out)
 
 
 def plot_paired_analysis(d, rs, ident):
@@ -421,7 +502,8 @@ def plot_paired_analysis(d, rs, ident):
 
 NOW_DEFAULT = "sleep_off"  # today's defaults (free flight on), poured again in the sleep study
 PAIRED_LABELS = {"sleep_off": "defaults now (sleep_off)", "sleep_default": "sleep, default thr.", "sleep_loose": "sleep, loose",
-                 "sleep_vloose": "sleep, very loose", "sort0": "sort never"}
+                 "sleep_vloose": "sleep, very loose", "sort0": "sort never", "hertz1e6_guard80": "Hertz 1e6, guard 0.8",
+                 "hertz2e6": "Hertz 2e6", "hertz2e6_e": "Hertz 2e6, e 0.6", "hertz1e6_e_guard80": "Hertz 1e6, e 0.6"}
 
 
 def knob_status(sel, setting):
