@@ -21,7 +21,11 @@ foreach(src IN LISTS grainline_test_sources)
   target_compile_definitions(${target} PRIVATE
     GRAINLINE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     GRAINLINE_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
-  doctest_discover_tests(${target} TEST_PREFIX "${dir}/" WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  # A ctest name is cut at ';' (a list separator), and doctest runs no case for a filter
+  # that matches none and still exits 0: such a test would pass having checked nothing.
+  # The summary line "test cases: 0 |" fails it instead.
+  doctest_discover_tests(${target} TEST_PREFIX "${dir}/" WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+                         PROPERTIES FAIL_REGULAR_EXPRESSION "test cases: *0 [|]")
 endforeach()
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 # -DGRAINLINE_TEST_SET="a;b;..." (scripts/sanitize-tests.sh): one target, grainline_test_set,

@@ -10,7 +10,7 @@
 using namespace grainline;
 using namespace grainline::analysis;
 
-TEST_CASE("Displacement: snapshots matched by id, whatever their order; unmatched counted") {
+TEST_CASE("Displacement: snapshots matched by id, whatever their order, unmatched counted") {
   // Before: ids 5, 2, 9 (9 is lost in between). After: ids 2, 7, 5 (7 is new), other order.
   // S of 2 and 5 is known exactly (small dyadic numbers).
   Snapshot<2> before{0.25, {5, 2, 9}, {Vec2(1, 1), Vec2(0, 2), Vec2(3, 3)}};

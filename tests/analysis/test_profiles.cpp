@@ -163,7 +163,7 @@ TEST_CASE("Profiles: the RW base stress of a Pascal lattice is the binomial, run
   CHECK(p.value[m / 2] == *std::max_element(p.value.begin(), p.value.end()));
 }
 
-TEST_CASE("Profiles: ensemble mean and standard error; merging equals adding in one place") {
+TEST_CASE("Profiles: ensemble mean and standard error, merging equals adding in one place") {
   const std::vector<double> x{-1, 0, 1};
   EnsembleProfile all(x), left(x), right(x);
   Rng rng(3);

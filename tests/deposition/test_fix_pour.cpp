@@ -157,7 +157,7 @@ TEST_CASE("fix pour: no overlaps with the grains already near the region, nor wi
   }
 }
 
-TEST_CASE("fix pour: a short batch inserts what fits and warns; the rest is not carried to the next batch") {
+TEST_CASE("fix pour: a short batch inserts what fits and warns, the rest is not carried to the next batch") {
   // A fixed sphere of radius 2.5 d_p at the centre of a 4 x 4 d_p region covers it (every
   // centre is within 2.83 d_p of it): the first batch places nothing. Once it is removed,
   // the next batches request nper = floor(0.2 x 16 / (pi/4)) = 4 each, not 4 + 4.

@@ -84,7 +84,7 @@ TEST_CASE("2D narrow source (b), batch inserter: 300 batches at area fraction 0.
   CHECK(lowest >= 0.8);
 }
 
-TEST_CASE("2D pile: source_bottom moves the pouring region to the asked height, keeps its size; bad values refused") {
+TEST_CASE("2D pile: source_bottom moves the pouring region to the asked height, keeps its size, bad values refused") {
   // Geometry, so exact up to the rounding of d_p multiples (1e-12 of d_p).
   for (const PileSource src : {PileSource::narrow_a, PileSource::narrow_b, PileSource::rained}) {
     PileConfig c;
@@ -187,6 +187,27 @@ TEST_CASE("2D silo walls: frictionless planes carry no tangential force, rough w
   CHECK(ft1 > 0.05 * fn1);
   const auto [ft2, fn2] = tangential_on_walls(SiloWalls::smooth_frictional);
   CHECK(ft2 > 0.05 * fn2);
+}
+
+TEST_CASE("2D silos of every wall type come to rest by the paper's criterion (1e-12 J per grain)") {
+  // The frictionless-walled silo settles slowest (its grains slide along the walls, damped
+  // only by grain-grain contacts; docs/deposition.md): the paper's W_s 20 / 12 W_s silo
+  // needs 32 s. This small one must still reach the paper's criterion, not a relaxed one,
+  // well inside a limit of 20 s (12x the slowest of the three, 1.7 s, when this was written).
+  for (const auto w : {SiloWalls::rough, SiloWalls::smooth_frictional, SiloWalls::smooth_frictionless}) {
+    SiloConfig c;
+    c.width = 8;
+    c.particles = 120;
+    c.walls = w;
+    c.seed = 3;
+    auto dep = make_silo_2d(c);
+    PourOptions o;
+    o.time_limit = 20;
+    const auto r = pour_and_settle(dep.sim, dep.inserter, o);
+    MESSAGE(std::string(to_string(w)), ": at rest at ", r.sim_time, " s");
+    CHECK(r.reason == StopReason::settled);
+    CHECK(r.removed == 0);
+  }
 }
 
 TEST_CASE("scene builders check their sizes before any cast or allocation (naming the size and the bound)") {

@@ -119,7 +119,7 @@ TEST_CASE("Gear: the construction check refuses dt above 0.031 t_c and names the
   CHECK_NOTHROW(head_on<2, HookeHistory, integrate::VelocityVerlet>(law, tc / 10));
 }
 
-TEST_CASE("Gear: reordering carries the derivative state with its particle; removal drops it") {
+TEST_CASE("Gear: reordering carries the derivative state with its particle, removal drops it") {
   // A head-on collision, the two particles swapped mid-contact by reorder_particles: the
   // outcome (by id) is the one without the swap, to the last bits (one pair: the same sums).
   const auto p = ContactParams::paper_default();

@@ -77,7 +77,7 @@ TEST_CASE_TEMPLATE("stability map: beyond the one-contact limit (0.634 t_c) both
   CHECK(msg.find(S::name) != std::string::npos);
 }
 
-TEST_CASE("stability map: between the column boundary and the one-contact limit a column gains energy; "
+TEST_CASE("stability map: between the column boundary and the one-contact limit a column gains energy, "
           "the default max_dt_fraction_of_limit = 0.65 refuses that dt and accepts one inside") {
   // The chart's silent band: at 0.5 t_c the guard's construction check passes, and the
   // column gains energy (the chain's fastest mode is ~sqrt(2) faster than one contact).

@@ -124,7 +124,7 @@ TEST_CASE("LAMMPS deck: a 2D pile's law, fixes, walls and atoms as LAMMPS reads 
   }
 }
 
-TEST_CASE("LAMMPS deck: 3D, periodic and bounded axes, a pour, Hertz, discs; what cannot be exported") {
+TEST_CASE("LAMMPS deck: 3D, periodic and bounded axes, a pour, Hertz, discs, what cannot be exported") {
   const auto p = contact::ContactParams::paper_default();
   SimulationOptions<3> so;
   so.domain = Domain<3>::box(Vec3(-0.05, -0.05, 0), Vec3(0.05, 0.05, 0.2));
