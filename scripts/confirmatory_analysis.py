@@ -133,8 +133,9 @@ def realizations(folder, n_wanted, test):
 
 # ---------------------------------------------------------------- piles: the dip D
 
-def smoothed_profile(fields, tables):
-    """(u_i, smoothed sigma_i / T_W) at every base grain, sorted by u."""
+def base_stresses(fields, tables):
+    """x_i sorted, the unsmoothed base stresses load_i / (2 r_i) in that order ({"dem", "rw"}),
+    T_W and com_x of one pile."""
     base = tables["base"]
     tw = float(fields["T_W_N"])
     if not tw > 0:
@@ -145,9 +146,15 @@ def smoothed_profile(fields, tables):
     stress_rw = [l / (2 * r) for l, r in zip(base["rw_load_N"], base["radius_over_dp"])]
     order = sorted(range(len(x)), key=lambda i: x[i])
     x = [x[i] for i in order]
+    return x, {"dem": [stress[i] for i in order], "rw": [stress_rw[i] for i in order]}, tw, com
+
+
+def smoothed_profile(fields, tables):
+    """(u_i, smoothed sigma_i / T_W) at every base grain, sorted by u."""
+    x, stresses, tw, com = base_stresses(fields, tables)
     out = {}
-    for name, s in (("dem", stress), ("rw", stress_rw)):
-        s = [s[i] for i in order]
+    for name in ("dem", "rw"):
+        s = stresses[name]
         sm = []
         lo = 0
         for i, xi in enumerate(x):
@@ -163,8 +170,8 @@ def smoothed_profile(fields, tables):
     return [xi - com for xi in x], out, x
 
 
-def mean_radius(piles):
-    """R_P of the mean height profile (analysis::shape_from_profile), d_p."""
+def mean_height(piles):
+    """The mean of the `height` tables bin by bin (0 beyond a pile's outermost bin): distance, height."""
     longest = max(piles, key=lambda p: len(p[1]["height"]["distance_over_dp"]))
     dist = longest[1]["height"]["distance_over_dp"]
     mean = [0.0] * len(dist)
@@ -173,15 +180,23 @@ def mean_radius(piles):
         for k in range(min(len(h), len(mean))):
             mean[k] += h[k]
     mean = [m / len(piles) for m in mean]
+    return dist, mean
+
+
+def mean_radius(piles):
+    """R_P of the mean height profile (analysis::shape_from_profile), d_p."""
+    dist, mean = mean_height(piles)
     return radius_at_level(dist, mean, 1.25)
 
 
-def pile_profiles(piles):
-    """Per pile, for each ensemble coordinate, the smoothed value at the nearest base grain."""
+def pile_profiles(piles, profile=None):
+    """Per pile, for each ensemble coordinate, the smoothed value at the nearest base grain
+    (`profile`: another function returning what smoothed_profile does, for the figures)."""
+    profile = profile or smoothed_profile
     coords = None
     prof = {"dem": [], "rw": []}
     for fields, tables in piles:
-        u, sm, x = smoothed_profile(fields, tables)
+        u, sm, x = profile(fields, tables)
         if coords is None:
             coords = x
         elif len(x) != len(coords) or max(abs(a - b) for a, b in zip(x, coords)) > 1e-6:
@@ -197,12 +212,22 @@ def pile_profiles(piles):
     return coords, prof
 
 
+def centre_index(coords):
+    """The ensemble coordinate nearest the axis: sigma(0)."""
+    return min(range(len(coords)), key=lambda k: abs(coords[k]))
+
+
+def shoulder_band(coords, radius):
+    """Indices of the coordinates with 7 d_p <= |c| <= R_P / 3, both sides."""
+    return [k for k, c in enumerate(coords) if SHOULDER_INNER <= abs(c) <= radius / 3.0]
+
+
 def dip(coords, rows, radius):
     """D = 1 - sigma(0) / sigma_sh of the mean of `rows`."""
     n = len(rows)
     mean = [sum(r[k] for r in rows) / n for k in range(len(coords))]
-    centre = min(range(len(coords)), key=lambda k: abs(coords[k]))
-    band = [k for k, c in enumerate(coords) if SHOULDER_INNER <= abs(c) <= radius / 3.0]
+    centre = centre_index(coords)
+    band = shoulder_band(coords, radius)
     if not band:
         raise SummaryError("no base grain with %g d_p <= |x| <= R_P/3 = %.3g d_p" % (SHOULDER_INNER, radius / 3))
     shoulder = sum(mean[k] for k in band) / len(band)
@@ -276,18 +301,28 @@ def verdict(stat, se, sign, passed):
     return "undecided"
 
 
+def study_folder(data, proto):
+    """The study's own folder of a protocol: <data>/<proto>-n<registered grains>."""
+    return os.path.join(data, "%s-n%d" % (proto, REGISTERED_GRAINS[proto[0]]))
+
+
+def test_folders(data, proto):
+    """The folders of a protocol at other sizes than the study's (test pours); never the study's."""
+    grains = REGISTERED_GRAINS[proto[0]]
+    return [f for f in glob.glob(os.path.join(data, proto + "-n*")) if not f.endswith("-n%d" % grains)]
+
+
 def analyse(data, test):
     ensembles, failures = {}, {}
     for proto in PILES + SILOS:
-        grains = REGISTERED_GRAINS[proto[0]]
         if test:
-            folders = [f for f in glob.glob(os.path.join(data, proto + "-n*")) if not f.endswith("-n%d" % grains)]
+            folders = test_folders(data, proto)
             if len(folders) != 1:
                 raise SummaryError("--test-data: expected one %s-n<grains> folder other than the study's in %s, "
                                    "found %d" % (proto, data, len(folders)))
             folder = folders[0]
         else:
-            folder = os.path.join(data, "%s-n%d" % (proto, grains))
+            folder = study_folder(data, proto)
         ok, failed = realizations(folder, REGISTERED_N[proto], test)
         ensembles[proto], failures[proto] = ok, failed
 
