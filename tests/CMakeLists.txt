@@ -104,3 +104,25 @@ if(Python3_Interpreter_FOUND)
   add_test(NAME scripts/confirmatory_analysis_known_answers
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_confirmatory_analysis.py)
 endif()
+
+# Its figures (scripts/plot_confirmatory.py) on synthetic summaries: the drawn curves, bands
+# and asymmetry against closed forms, the refusal of the study's folders before full n, the
+# TEST DATA stamp. They need numpy and matplotlib: Debian's /usr/bin/python3
+# (python3-matplotlib) or the interpreter found above, whichever has them; else skipped.
+set(grainline_plot_python "")
+foreach(py IN ITEMS /usr/bin/python3 ${Python3_EXECUTABLE})
+  if(NOT grainline_plot_python AND EXISTS "${py}")
+    execute_process(COMMAND ${py} -c "import numpy, matplotlib"
+                    RESULT_VARIABLE grainline_plot_rc OUTPUT_QUIET ERROR_QUIET)
+    if(grainline_plot_rc EQUAL 0)
+      set(grainline_plot_python ${py})
+    endif()
+  endif()
+endforeach()
+if(grainline_plot_python)
+  add_test(NAME scripts/plot_confirmatory_known_answers
+           COMMAND ${grainline_plot_python} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_plot_confirmatory.py)
+else()
+  message(STATUS "grainline: no python3 with numpy and matplotlib (apt-get install python3-matplotlib): "
+                 "scripts/plot_confirmatory_known_answers is not registered")
+endif()
