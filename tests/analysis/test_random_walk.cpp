@@ -222,7 +222,7 @@ TEST_CASE("RW: Monte Carlo error falls like RW^-1/2") {
   CHECK(std::abs(slope + 0.5) < 0.08);
 }
 
-TEST_CASE_TEMPLATE("RW: same seed gives the same bits, on 1 or 2 threads; another seed differs",
+TEST_CASE_TEMPLATE("RW: same seed gives the same bits, on 1 or 2 threads, another seed differs",
                    T, std::integral_constant<int, 2>, std::integral_constant<int, 3>) {
   constexpr int D = T::value;
   const auto net = test::random_layers<D>(16, 40, 20.0, 9);  // 600 sources: 3 work blocks

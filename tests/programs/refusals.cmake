@@ -122,7 +122,7 @@ grainline_refusal(bench_throughput scene_unknown 1 "--scene: 'abc' is not one of
 grainline_refusal(bench_analysis lines_negative 1 "bench_analysis: error: --lines: '-1'" --lines -1)
 grainline_refusal(bench_analysis lines_text 1 "--lines: 'x'" --lines x)
 grainline_refusal(bench_analysis out_is_file 1 "OUTDIR: '" @FILE@)
-grainline_refusal(random_walk_convergence ensemble_one 1 "--ensemble: '1'" --ensemble 1 --out @OUT@)
+grainline_refusal(random_walk_convergence ensemble_one 1 "--ensemble: 1 pile has no jackknife error" --ensemble 1 --out @OUT@)
 grainline_refusal(random_walk_convergence particles_text 1 "--particles: '3e3x'" --particles 3e3x --out @OUT@)
 grainline_refusal(study_neighbor particles_text 1 "study_neighbor: error: --particles: 'abc'" --particles abc --out @OUT@)
 grainline_refusal(study_stability seeds_negative 1 "--seeds: '-3'" --seeds -3 --out @OUT@)
