@@ -266,7 +266,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "The paper's figures at laptop scale: pour ensembles, analyse, write CSV (scripts/plot_paper.py draws them).\n"
       "Defaults: 2D piles of 1500 grains x 24 per case, 2D silos W_s = 10 d_p filled to 12 W_s (~1250 grains) x 16\n"
-      "per case: fig2 + fig3 about an hour on 2 cores. Paper sizes: --particles 6000 --realizations 1000,\n"
+      "per case: fig2 + fig3 about 1.5 hours on 2 cores. Paper sizes: --particles 6000 --realizations 1000,\n"
       "--silo-width 20 --silo-realizations 600."};
   app.require_subcommand(1);
   Knobs k;
