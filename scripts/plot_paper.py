@@ -334,8 +334,16 @@ def evolution(out, printed):
         ex, ey, g = field(p + "displacement_field.csv", colour)
         m1 = axes[1].pcolormesh(ex, ey, g, cmap="inferno", vmin=-2, vmax=2, shading="flat")
         for x, y in lines(p + "displacement_lines.csv"):
-            axes[1].plot(x, y, color="w", lw=0.5)
+            axes[1].plot(x, y, color="c", lw=0.7)
         fig.colorbar(m1, ax=axes[1], fraction=0.02, label="log10 |S| / $d_p$")
+        # A settled pile moves less than the drawing threshold everywhere: say so rather than
+        # leave the panel looking empty.
+        layered = sum(1 for row in field(p + "layering_field.csv", lambda r: float(r["mean"]))[2]
+                      for v in row if math.isfinite(v))
+        moving = sum(1 for row in g for v in row if math.isfinite(v))
+        if layered and moving < 0.05 * layered:
+            axes[1].text(0.5, 0.5, f"at rest: |S| < 0.01 $d_p$ over Δt in all but {moving} of the pile's "
+                         f"{layered} cells", transform=axes[1].transAxes, ha="center", va="center", fontsize=9)
         if lim is None:
             xs = [v for row, yv in zip(g, ey) for v in row]
             lim = (ex[0], ex[-1], ey[0], ey[-1])
@@ -343,9 +351,11 @@ def evolution(out, printed):
             ax.set_xlim(lim[0], lim[1])
             ax.set_ylim(lim[2], lim[3])
             ax.set_aspect("equal")
-        axes[0].set_title(f"t = {float(f['time']):.2f} s: contact lines over layering ({f['realizations']} piles)",
+            ax.set_ylabel("height / $d_p$")
+        axes[1].set_xlabel("x / $d_p$")
+        axes[0].set_title(f"t = {float(f['time']):.2f} s: contact lines over layering ({f['realizations']} pile{'s' if int(f['realizations']) != 1 else ''})",
                           fontsize=9)
-        axes[1].set_title("displacement field S over the next Δt: streamlines over log10 |S|", fontsize=9)
+        axes[1].set_title("displacement S over the next Δt: streamlines (cyan, seeded every 4 $d_p$) over log10 |S|", fontsize=9)
         save(fig, os.path.join(d, f"frame_{k:03d}.png"), printed)
     if shutil.which("ffmpeg"):
         mp4 = os.path.join(d, "evolution.mp4")

@@ -187,6 +187,22 @@ struct Frame {
   }
 };
 
+/// Displacement lines seeded on a lattice of cells (every `stride`-th along each axis) where
+/// |S| is drawn, not only along the top: the surface flow is parallel to the surface, so lines
+/// seeded at the top stay there and the moving interior shows none (Supp. Note 4's frames show
+/// the whole flow).
+analysis::StreamlineSet<2> displacement_lines(const Frame::VF& disp, int stride, analysis::TraceOptions opt) {
+  const analysis::GridSampler<2> sampler(disp, 1);
+  const auto& g = sampler.grid();
+  std::vector<Vec2> seeds;
+  for (int j = stride / 2; j < g.cells[1]; j += stride)
+    for (int i = stride / 2; i < g.cells[0]; i += stride) {
+      const std::size_t c = g.flatten({i, j});
+      if (sampler.valid(c) && disp.mean(c).norm() >= opt.min_magnitude) seeds.push_back(g.center(c));
+    }
+  return analysis::trace_streamlines<2>(sampler, std::span<const Vec2>(seeds), opt);
+}
+
 void run_evolution(const Knobs& k, std::uint64_t particles, double interval) {
   const std::string dir = k.out + "/evolution";
   std::filesystem::create_directories(dir);
@@ -244,7 +260,7 @@ void run_evolution(const Knobs& k, std::uint64_t particles, double interval) {
     std::snprintf(name, sizeof name, "/frame_%03zu_", j);
     const std::string p = dir + name;
     io::write_streamlines_csv(p + "contact_lines.csv", paper::lines_of(f.contact));
-    io::write_streamlines_csv(p + "displacement_lines.csv", paper::lines_of(f.disp, 2, dopt));
+    io::write_streamlines_csv(p + "displacement_lines.csv", displacement_lines(f.disp, 4, dopt));
     io::write_field_csv(p + "layering_field.csv", f.layering);
     io::write_field_csv(p + "displacement_field.csv", f.disp);
   }
