@@ -171,6 +171,17 @@ def fig2(out, printed):
         R, H = float(s["R_P_over_dp"]), float(s["H_P_over_dp"])
         ax.set_xlim(0 if n.startswith("pile3d") else -1.1 * R, 1.1 * R)
         ax.set_ylim(-1, 1.5 * H + 3)
+        ax.set_ylabel("height / $d_p$")
+        # The ensemble's mean free surface, dashed (as the paper draws it).
+        hp = os.path.join(d, "height_profile.csv")
+        if os.path.exists(hp):
+            rows = read_csv(hp)
+            r = [float(q["r_over_dp"]) for q in rows]
+            h = [float(q["height_over_dp"]) for q in rows]
+            ax.plot(r, h, "m--", lw=1.2, label="mean free surface")
+            if not n.startswith("pile3d"):
+                ax.plot([-v for v in r], h, "m--", lw=1.2)
+            ax.legend(fontsize=7, loc="upper right")
         if m is not None:
             fig.colorbar(m, ax=ax, fraction=0.02, pad=0.01, label="layering")
     axes[-1, 0].set_xlabel("x (or r) / $d_p$")
@@ -193,15 +204,19 @@ def fig3(out, printed, which=("contact",), name="fig3.png"):
     if not cases:
         return
     fig, axes = plt.subplots(1, len(cases), figsize=(2.6 * len(cases) + 1, 9), squeeze=False)
+    m = None
     for ax, (n, t) in zip(axes[0], cases):
-        draw_case(ax, os.path.join(out, n), t, which, background="field")
+        m = draw_case(ax, os.path.join(out, n), t, which, background="field") or m
         s = summary(os.path.join(out, n))
         ax.set_ylim(-1, float(s["fill_height_over_dp"]) + 3)
         ax.set_xlabel("x / $d_p$")
+        ax.axhline(float(s["fill_height_over_dp"]), color="m", ls="--", lw=1.2, label="mean free surface")
         ax.title.set_fontsize(8)
     axes[0, 0].set_ylabel("height / $d_p$")
     if len(which) > 1:
         axes[0, 0].legend(fontsize=7, loc="lower left")
+    if m is not None:
+        fig.colorbar(m, ax=axes[0, -1], fraction=0.25, pad=0.08, label="layering (id / max id)")
     save(fig, os.path.join(out, name), printed)
 
 
