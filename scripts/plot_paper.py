@@ -336,8 +336,8 @@ def evolution(out, printed):
         k = int(f["frame"])
         p = os.path.join(d, f"frame_{k:03d}_")
         fig, axes = plt.subplots(2, 1, figsize=(9, 6))
-        ex, ey, g = field(p + "layering_field.csv", lambda r: float(r["mean"]))
-        m0 = axes[0].pcolormesh(ex, ey, g, cmap="viridis", vmin=0, vmax=1, shading="flat")
+        ex, ey, g_layer = field(p + "layering_field.csv", lambda r: float(r["mean"]))
+        m0 = axes[0].pcolormesh(ex, ey, g_layer, cmap="viridis", vmin=0, vmax=1, shading="flat")
         for x, y in lines(p + "contact_lines.csv"):
             axes[0].plot(x, y, color="k", lw=0.6)
         fig.colorbar(m0, ax=axes[0], fraction=0.02, label="layering")
@@ -353,14 +353,12 @@ def evolution(out, printed):
         fig.colorbar(m1, ax=axes[1], fraction=0.02, label="log10 |S| / $d_p$")
         # A settled pile moves less than the drawing threshold everywhere: say so rather than
         # leave the panel looking empty.
-        layered = sum(1 for row in field(p + "layering_field.csv", lambda r: float(r["mean"]))[2]
-                      for v in row if math.isfinite(v))
+        layered = sum(1 for row in g_layer for v in row if math.isfinite(v))
         moving = sum(1 for row in g for v in row if math.isfinite(v))
         if layered and moving < 0.05 * layered:
             axes[1].text(0.5, 0.5, f"at rest: |S| < 0.01 $d_p$ over Δt in all but {moving} of the pile's "
                          f"{layered} cells", transform=axes[1].transAxes, ha="center", va="center", fontsize=9)
         if lim is None:
-            xs = [v for row, yv in zip(g, ey) for v in row]
             lim = (ex[0], ex[-1], ey[0], ey[-1])
         for ax in axes:
             ax.set_xlim(lim[0], lim[1])
