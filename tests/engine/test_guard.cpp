@@ -59,6 +59,29 @@ TEST_CASE("guard: a column that is unstable at dt = 0.6 t_c (inside the one-cont
   CHECK(all_finite<2>(sim.particles().x[5]));  // stopped before the state became NaN
 }
 
+TEST_CASE_TEMPLATE("guard: the overlap limit names the pair that passed it, wherever it sits in a SIMD batch", V, Vec2,
+                   Vec3) {
+  // A row of 10 spheres, neighbours overlapping by 1e-6 m (0.02 % of the radius), but for
+  // ids 6 and 7 at 5 %: contact 6 of 9, the third lane of the second batch of four. With the
+  // limit at 2 % the first force pass must stop naming exactly that pair (the guard runs
+  // after the batch's write-back, so the lane order and the pair indices must both hold).
+  constexpr int D = static_cast<int>(V::RowsAtCompileTime);
+  SimulationOptions<D> o;
+  o.check_insertion_overlap = false;
+  o.max_overlap_fraction = 0.02;
+  Simulation<D> sim(HookeHistory(k_p), k_tc / 50, o);
+  double x = 0;
+  for (int k = 0; k < 10; ++k) {
+    V at = V::Zero();
+    at[0] = x;
+    sim.add_particle(at, 0.005);
+    x += 0.01 - (k == 6 ? 0.05 * 0.005 : 1e-6);
+  }
+  const auto msg = error_of([&] { sim.run(1); });
+  CHECK(msg.find("particle id 6 and particle id 7 overlap by 5") != std::string::npos);
+  CHECK(msg.find("limit 2 %") != std::string::npos);
+}
+
 TEST_CASE("guard: the same column is stable at dt = t_c/50 and comes to rest") {
   Simulation<2> sim(HookeHistory(k_p), k_tc / 50);
   sim.add_particle(Vec2(0, 0), 0.005, Role::base);

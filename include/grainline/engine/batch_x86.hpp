@@ -41,9 +41,12 @@ GRAINLINE_INLINE void gather4(const BatchArrays<D, Law>& a, std::size_t b, const
     const std::uint32_t q = slots[l], i = owner[q], j = partner[q];
     const __m256d Pi = _mm256_load_pd(pk + where_len * i);
     pj[l] = pk + where_len * j;
-    __m256d d = _mm256_sub_pd(Pi, _mm256_load_pd(pj[l]));
+    const __m256d Pj = _mm256_load_pd(pj[l]);
+    __m256d d = _mm256_sub_pd(Pi, Pj);
     if constexpr (Periodic) d = _mm256_sub_pd(d, _mm256_load_pd(shifts.padded[image[q]]));
     e[l] = _mm256_blend_pd(d, Pi, 1 << r_lane);  // x_i - x_j, r_i
+    // 2D: the record's spare fourth lane carries r_j (one blend instead of a column gather).
+    if constexpr (D == 2) e[l] = _mm256_blend_pd(e[l], _mm256_movedup_pd(Pj), 1 << 3);
     const double* mi = mo + motion_len * i;
     const double* mj = mo + motion_len * j;
     const __m256d Mi = _mm256_loadu_pd(mi), Mj = _mm256_loadu_pd(mj);
@@ -66,7 +69,8 @@ GRAINLINE_INLINE void gather4(const BatchArrays<D, Law>& a, std::size_t b, const
     c.w[1] = T(wy);
     c.w[2] = T(wz);
   }
-  g.rj = T(x86::load_column1(pj[0] + r_lane, pj[1] + r_lane, pj[2] + r_lane, pj[3] + r_lane));
+  if constexpr (D == 2) g.rj = T(e[3]);
+  else g.rj = T(x86::load_column1(pj[0] + r_lane, pj[1] + r_lane, pj[2] + r_lane, pj[3] + r_lane));
   __m256d c0, c1;
   x86::load_columns2(cq[0], cq[1], cq[2], cq[3], c0, c1);
   c.cn = T(c0);
@@ -103,8 +107,13 @@ GRAINLINE_INLINE void scatter4(const BatchArrays<D, Law>& a, std::size_t b, std:
   double* __restrict tp = reinterpret_cast<double*>(a.torque);
   double* __restrict state = k_has_state ? reinterpret_cast<double*>(a.history) : nullptr;
   const std::size_t n = Full ? 4 : count;
-  auto overlap_guard = [&](std::size_t l, std::uint32_t i, std::uint32_t j) {
-    if (deep && ov[l] > frac * rm[l]) on_deep(ov[l] / rm[l], i, j);
+  // The overlap guard after the write-back, in lane order, and only when some lane is past
+  // the limit: inside the loop it cost 6 instructions a contact (GCC packs i and j for it).
+  auto overlap_guard = [&] {
+    if (!deep) [[likely]]
+      return;
+    for (std::size_t l = 0; l < n; ++l)
+      if (ov[l] > frac * rm[l]) on_deep(ov[l] / rm[l], owner[slots[l]], partner[slots[l]]);
   };
   if constexpr (D == 3) {
     // Columns in, rows (x, y, z, 0) of each contact out.
@@ -131,8 +140,8 @@ GRAINLINE_INLINE void scatter4(const BatchArrays<D, Law>& a, std::size_t b, std:
         x86::sub3(tp + 3 * j, Tj[l]);
       }
       if constexpr (k_has_state) x86::store3(state + 3 * q, X[l]);
-      overlap_guard(l, i, j);
     }
+    overlap_guard();
   } else {
     __m128d F[4], X[4];
     x86::rows2(static_cast<__m256d>(fo[0]), static_cast<__m256d>(fo[1]), F);
@@ -146,8 +155,8 @@ GRAINLINE_INLINE void scatter4(const BatchArrays<D, Law>& a, std::size_t b, std:
         tp[j] -= tj[0][l];
       }
       if constexpr (k_has_state) _mm_store_pd(state + 2 * q, X[l]);
-      overlap_guard(l, i, j);
     }
+    overlap_guard();
   }
 }
 
