@@ -479,7 +479,7 @@ class Simulation {
     // 4. new pair list, histories carried over from the old one (same indexing now).
     neighbor::PairRows& fresh = spare_rows_;  // the list before last: its buffers are reused
     const neighbor::SearchInput<D> in{&p_.x, &p_.radius, &p_.inv_mass, opt_.skin, &opt_.domain};
-    if (opt_.neighbor == NeighborMethod::cell_list) cells_.build(in, fresh, allowance_.request(opt_, p_));
+    if (opt_.neighbor == NeighborMethod::cell_list) cells_.build(in, fresh, allowance_.request(opt_, p_, dt_));
     else kdtree_.build(in, fresh);
     store_.adopt(fresh, p_.size());
     refresh_coefficients();

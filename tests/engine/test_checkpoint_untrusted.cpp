@@ -5,9 +5,9 @@
 
 #include <cstring>
 #include <filesystem>
-#include <limits>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <string>
 
 #include "../support/errors.hpp"
@@ -167,15 +167,15 @@ TEST_CASE("checkpoint (untrusted): fewer pair rows than particles only with a re
   // particle would never be listed. Offsets from the end of the payload:
   //   extra size 8 | wall histories 8 + 3*16 | histories 8 + 16 | images 8 | partners 8 + 4
   //   | rows 8 + 3*4 | sleep: asleep 8 + 3, moving 8 + 3, quiet 8 + 3*4, frozen_ok 8 + 1,
-  //   frozen_f 8, frozen_t 8 | sleep options 1 + 3*8 | rebuild positions 8 + 2*16
-  //   | rebuilds since sort 4 | forces current 1 | rebuild pending 1
+  //   frozen_f 8, frozen_t 8 | sleep options 1 + 3*8 | extra reaches 8 + 2*8
+  //   | rebuild positions 8 + 2*16 | rebuilds since sort 4 | forces current 1 | rebuild pending 1
   auto sim = two_grains();
   sim.add_particle(Vec2(0.02, 0.03), 0.005);  // no row until the next step
   const auto path = tmp("pending.ckpt");
   sim.save_checkpoint(path);
   CHECK_NOTHROW((void)Simulation<2>::load_checkpoint(path));
   const std::size_t from_end_xbuild = 8 + (8 + 3 * 16) + (8 + 16) + 8 + (8 + 4) + (8 + 3 * 4) +
-                                      (11 + 11 + 20 + 9 + 8 + 8) + 25 + (8 + 2 * 16);
+                                      (11 + 11 + 20 + 9 + 8 + 8) + 25 + (8 + 2 * 8) + (8 + 2 * 16);
   const std::size_t from_end_pending = from_end_xbuild + 4 + 1 + 1;
   rewrite_payload(path, [&](std::vector<unsigned char>& b) {
     std::uint64_t count;
@@ -187,6 +187,29 @@ TEST_CASE("checkpoint (untrusted): fewer pair rows than particles only with a re
   });
   CHECK(test::error_of([&] { (void)Simulation<2>::load_checkpoint(path); }).find("no rebuild is pending") !=
         std::string::npos);
+}
+
+TEST_CASE("checkpoint (untrusted): an extra reach the search cannot hold is refused") {
+  // The list was made with each grain's extra reach (free flight); one above r_max + skin/2
+  // would make the clearances count a pair as listed that the search never listed. Same
+  // file and layout as the test above; the extra reaches follow the rebuild positions.
+  auto sim = two_grains();
+  sim.add_particle(Vec2(0.02, 0.03), 0.005);
+  const auto path = tmp("extra.ckpt");
+  sim.save_checkpoint(path);
+  const std::size_t from_end_extra = 8 + (8 + 3 * 16) + (8 + 16) + 8 + (8 + 4) + (8 + 3 * 4) +
+                                     (11 + 11 + 20 + 9 + 8 + 8) + 25 + (8 + 2 * 8);
+  for (const double bad : {0.1, -1e-3, std::numeric_limits<double>::quiet_NaN()}) {
+    sim.save_checkpoint(path);
+    rewrite_payload(path, [&](std::vector<unsigned char>& b) {
+      std::uint64_t count;
+      std::memcpy(&count, b.data() + b.size() - from_end_extra, 8);
+      REQUIRE(count == 2u);  // one reach per listed row: the layout is as counted
+      std::memcpy(b.data() + b.size() - from_end_extra + 8, &bad, 8);
+    });
+    CHECK(test::error_of([&] { (void)Simulation<2>::load_checkpoint(path); }).find("extra reach of") !=
+          std::string::npos);
+  }
 }
 
 TEST_CASE("checkpoint (untrusted): the contact store refuses more rows than particles, or a partner without a row") {

@@ -68,6 +68,51 @@ Simulation<D> rain(bool free_flight, std::uint32_t sort_every) {
   return sim;
 }
 
+// The case the extra reach of fast grains is for: a dense block of grains (gaps 0.1-0.25 d)
+// falling together at ~3 m/s, jostling (+-0.3 m/s), onto the same bed. At 3 m/s a grain's
+// extra reach is ~0.5 d, so its listed partners reach past the search's 3^D block.
+template <int D>
+Simulation<D> stream(bool free_flight, std::uint32_t sort_every) {
+  const auto p = contact::ContactParams::paper_default();
+  SimulationOptions<D> o;
+  o.free_flight = free_flight;
+  o.sort_every_rebuilds = sort_every;
+  const int n = 10;
+  const double L = n * 1.3 * k_d;
+  o.domain = Domain<D>::box(Vec<D>::Constant(-5 * k_d), Vec<D>::Constant(L + 40 * k_d));
+  Simulation<D> sim(contact::HookeHistory(p), 5e-6, o);
+  test::box_walls(sim, L, p);
+  Rng rng(5);
+  const int per_axis = 3, layers = D == 2 ? 8 : 4;
+  int total = 1;
+  for (int k = 0; k < D - 1; ++k) total *= per_axis;
+  for (int s = 0; s < total * layers; ++s) {
+    Vec<D> x, v;
+    int c = s;
+    for (int k = 0; k < D - 1; ++k) {
+      x[k] = 0.5 * L + (c % per_axis - 1) * 1.1 * k_d;
+      v[k] = 0.3 * (2 * rng.uniform() - 1);
+      c /= per_axis;
+    }
+    x[D - 1] = 6 * k_d + 1.1 * k_d * c;
+    v[D - 1] = -3.0 + 0.3 * (2 * rng.uniform() - 1);
+    sim.add_particle(x, k_d * (0.45 + 0.05 * rng.uniform()), Role::bulk, v);
+  }
+  int bed = 1;
+  for (int k = 0; k < D - 1; ++k) bed *= n;
+  for (int s = 0; s < bed * 3; ++s) {
+    Vec<D> x;
+    int c = s;
+    for (int k = 0; k < D - 1; ++k) {
+      x[k] = (c % n + 0.5) * 1.3 * k_d + 0.04 * k_d * (rng.uniform() - 0.5);
+      c /= n;
+    }
+    x[D - 1] = (c + 0.5) * 1.3 * k_d;
+    sim.add_particle(x, k_d * (0.4 + 0.2 * rng.uniform()), Role::bulk, Vec<D>::Zero());
+  }
+  return sim;
+}
+
 // Touching pairs (overlap > 0, two fixed ones excepted) and wall contacts, by brute force.
 template <int D>
 std::size_t brute_force_contacts(const Simulation<D>& sim) {
@@ -141,4 +186,66 @@ TEST_CASE("free flight: a checkpoint mid-fall resumes to the same bits") {
   b.run(20000);
   CHECK(a.rebuild_count() == b.rebuild_count());
   CHECK(a.particles().x == b.particles().x);
+}
+
+TEST_CASE_TEMPLATE("free flight: a dense stream at 3 m/s misses no contact, the same bits, fewer rebuilds", Dim,
+                   std::integral_constant<int, 2>, std::integral_constant<int, 3>) {
+  constexpr int D = Dim::value;
+  // Brute force at every step with the sort on (fails if a fast grain's listing misses the
+  // partners two cells away, or if its extra reach is not counted as listed: both checked
+  // by breaking them) ...
+  auto sim = stream<D>(true, 5);
+  std::size_t mismatches = 0, checked = 0;
+  sim.add_observer(1, [&](const Simulation<D>& s) {
+    ++checked;
+    if (s.contact_count() != brute_force_contacts(s)) ++mismatches;
+  });
+  sim.run(D == 2 ? 16000 : 10000);  // the stream lands at ~5 000 steps and splashes
+  CHECK(checked > 0u);
+  CHECK(mismatches == 0u);
+  // ... and, with the sort off, the same trajectory as the skin rule with fewer rebuilds.
+  // Measured: 0.10 (2D) and 0.15 (3D) of the skin rule's rebuilds; asked: below 0.5.
+  auto on = stream<D>(true, 0);
+  auto off = stream<D>(false, 0);
+  on.run(12000);
+  off.run(12000);
+  MESSAGE("contacts at the end: ", on.contact_count());
+  CHECK(on.contact_count() > 5u);  // landed on the bed
+  CHECK(on.particles().x == off.particles().x);
+  const double ratio = static_cast<double>(on.rebuild_count()) / static_cast<double>(off.rebuild_count());
+  MESSAGE("dense stream: rebuilds, free flight / skin rule ", ratio);
+  CHECK(ratio < 0.5);
+}
+
+TEST_CASE_TEMPLATE("free flight: two fast grains two cells apart, head on, meet on time", Dim,
+                   std::integral_constant<int, 2>, std::integral_constant<int, 3>) {
+  constexpr int D = Dim::value;
+  // r = 0.5 d, 2 d apart, +-3 m/s: each grain's extra reach is 0.5 d, so the pair is listed
+  // (range 2.1 d) though its cells are two apart: the rows' 3^D search does not see it, the
+  // far-pair pass must. Missed, each grain's clearance would be the 1.1 d horizon and the
+  // list rebuilt after ~370 steps, past the contact at ~330 (checked by dropping the pass).
+  SimulationOptions<D> o;
+  o.gravity = Vec<D>::Zero();
+  o.sort_every_rebuilds = 0;
+  o.domain = Domain<D>::box(Vec<D>::Constant(-10 * k_d), Vec<D>::Constant(10 * k_d));
+  Simulation<D> sim(contact::HookeHistory(contact::ContactParams::paper_default()), 5e-6, o);
+  Vec<D> x = Vec<D>::Zero(), v = Vec<D>::Zero();
+  x[0] = -1.0 * k_d;
+  v[0] = 3.0;
+  sim.add_particle(x, 0.5 * k_d, Role::bulk, v);
+  sim.add_particle(Vec<D>(-x), 0.5 * k_d, Role::bulk, Vec<D>(-v));
+  // Two grains at rest far away span the grid (cells of 1.1 d from x = -8 d): the movers
+  // sit in cells 6 and 8 along x.
+  x[0] = -8 * k_d;
+  sim.add_particle(x, 0.5 * k_d);
+  sim.add_particle(Vec<D>(-x), 0.5 * k_d);
+  std::size_t mismatches = 0, touching = 0;
+  sim.add_observer(1, [&](const Simulation<D>& s) {
+    if (s.contact_count() != brute_force_contacts(s)) ++mismatches;
+    touching += s.contact_count();
+  });
+  sim.run(600);
+  CHECK(touching > 0u);
+  CHECK(mismatches == 0u);
+  CHECK(sim.particles().v[0][0] < 0.0);  // bounced
 }

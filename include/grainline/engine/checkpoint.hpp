@@ -7,6 +7,7 @@
 // bit flips, versions) with its checksum; a file can still be crafted to pass it, so the
 // loader reads it as untrusted input: every count is bounded, every index, enum and
 // physical value is checked before it is used, and the error names the field.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -26,7 +27,7 @@ namespace grainline::engine {
 
 struct Checkpoint {
   static constexpr const char* k_magic = "GRAINLINE-CHECKPOINT";
-  static constexpr std::uint32_t k_format_version = 3;  // 3: energy carried out by removed particles
+  static constexpr std::uint32_t k_format_version = 4;  // 3: energy carried out by removed particles; 4: extra reach of fast grains
 
   template <class Sim>
   static void save(const Sim& s, const std::string& path, const std::vector<unsigned char>& extra) {
@@ -113,6 +114,15 @@ struct Checkpoint {
               " particles have no neighbour list row and no rebuild is pending");
       for (const auto& x : s.x_build_)
         require(all_finite<D>(x), "checkpoint '", path, "' is inconsistent: a rebuild position is not finite");
+      // The list was made with these reaches; one beyond what the search holds would let
+      // a listed-looking pair go unlisted (engine/move_allowance.hpp).
+      const auto& extra_reach = s.allowance_.extra_reach();
+      require(extra_reach.empty() || extra_reach.size() == rows, "checkpoint '", path, "' is inconsistent: ",
+              extra_reach.size(), " extra reaches for ", rows, " neighbour list rows");
+      const double cap = n ? *std::max_element(s.p_.radius.begin(), s.p_.radius.end()) + 0.5 * s.opt_.skin : 0.0;
+      for (const double e : extra_reach)
+        require(e >= 0 && e <= cap, "checkpoint '", path, "' is inconsistent: an extra reach of ", e,
+                " m is outside [0, r_max + skin/2]");
       s.refresh_coefficients();
       if (rows == n) s.walls_.find_candidates(s.p_, s.x_build_, s.opt_.skin);
     }
@@ -141,7 +151,7 @@ struct Checkpoint {
   static void list_fields(Io& io, S& s, bool* built = nullptr) {
     if constexpr (std::is_const_v<S>) io(s.store_.built);
     else io(*built);
-    io(s.need_rebuild_), io(s.forces_current_), io(s.rebuilds_since_sort_), io(s.x_build_);
+    io(s.need_rebuild_), io(s.forces_current_), io(s.rebuilds_since_sort_), io(s.x_build_), io(s.allowance_.extra_reach());
     io(s.opt_.sleep.enabled), io(s.opt_.sleep.speed), io(s.opt_.sleep.quiet_time), io(s.opt_.sleep.wake_force);
   }
 

@@ -8,6 +8,9 @@
 // interaction range 2 r_max + skin. Exact: an unlisted pair's two clearances are each at
 // most its gap, so the two moves together cannot close it; listed pairs are evaluated every
 // step anyway. Cell list in a domain without periodic axes only (the skin rule elsewhere).
+// A fast grain also gets an extra reach (request()): it is listed with everything within
+// its skin plus that reach, so a grain falling a skin from its neighbours (a pour's stream)
+// may still fly ~k_flight_steps steps; listing more pairs cannot miss a contact.
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -27,12 +30,32 @@ class MoveAllowance {
     return o.free_flight && o.neighbor == NeighborMethod::cell_list && !o.domain.any_periodic() && !p.empty();
   }
 
-  /// What the coming cell-list build should fill (nullptr: the skin rule needs nothing).
-  Clearances* request(const SimulationOptions<D>& o, const ParticleSet<D>& p) {
+  /// Steps of flight at its current speed that a fast grain's extra reach is sized for.
+  static constexpr double k_flight_steps = 200;
+
+  /// What the coming cell-list build should fill (nullptr: the skin rule needs nothing),
+  /// with each grain's extra reach: a grain that would cross half the skin in fewer than
+  /// k_flight_steps steps lists its neighbours up to 2 k_flight_steps |v| dt - skin further
+  /// (at most r_max + skin/2, what the search's 5^D block holds), so that its clearance, and
+  /// its allowance, cover that many steps of flight beside the grains it falls with.
+  Clearances* request(const SimulationOptions<D>& o, const ParticleSet<D>& p, double dt) {
     if (!applies(o, p)) return nullptr;
-    clearances_.horizon = 2 * *std::max_element(p.radius.begin(), p.radius.end()) + o.skin;
+    const double rmax = *std::max_element(p.radius.begin(), p.radius.end());
+    clearances_.horizon = 2 * rmax + o.skin;
+    const double cap = rmax + 0.5 * o.skin;
+    auto& e = clearances_.extra;
+    e.assign(p.size(), 0.0);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (p.is_fixed(i)) continue;
+      const double want = 2 * k_flight_steps * dt * p.v[i].norm() - o.skin;
+      if (want > 0) e[i] = std::min(want, cap);
+    }
     return &clearances_;
   }
+
+  /// The extra reaches of the last build (a checkpoint keeps them: the list was made with them).
+  const std::vector<double>& extra_reach() const { return clearances_.extra; }
+  std::vector<double>& extra_reach() { return clearances_.extra; }
 
   /// After the build at positions `at` (the rebuild positions): the squared allowances.
   template <class Walls>
@@ -67,7 +90,9 @@ class MoveAllowance {
   template <class Walls>
   void restore(const ParticleSet<D>& p, const std::vector<Vec<D>>& at, const SimulationOptions<D>& o, double dt,
                neighbor::CellList<D>& cells, const Walls& walls) {
-    if (Clearances* cl = request(o, p)) {
+    if (applies(o, p)) {
+      Clearances* cl = &clearances_;
+      cl->horizon = 2 * *std::max_element(p.radius.begin(), p.radius.end()) + o.skin;
       neighbor::PairRows scratch;
       const neighbor::SearchInput<D> in{&at, &p.radius, &p.inv_mass, o.skin, &o.domain};
       cells.build(in, scratch, cl);

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "grainline/core/error.hpp"
@@ -24,15 +25,21 @@ class CellList {
   /// what free-flight allowances are made of. `block_limited` marks the particles whose bound
   /// is set by the edge of the searched 3^D block, not by a particle: refine() searches
   /// their 5^D block and makes the bound exact.
+  /// `extra` (an input, empty or one per particle, each at most r_max + skin/2) widens the
+  /// listing of fast grains: a pair is listed within r_i + r_j + skin + e_i + e_j, so that a
+  /// grain falling beside others need not trigger a rebuild every few skins' worth of fall.
   struct Clearances {
     double horizon = 0;
+    std::vector<double> extra;
     std::vector<double> gap;
     std::vector<char> block_limited;
   };
 
   /// Fills `out` with all pairs i < j within r_i + r_j + skin, except fixed-fixed pairs;
   /// with `cl`, also the clearances (domains without periodic axes only: see bounded()).
-  void build(const SearchInput<D>& in, PairRows& out, Clearances* cl = nullptr) {
+  void build(const SearchInput<D>& search, PairRows& out, Clearances* cl = nullptr) {
+    SearchInput<D> in = search;
+    if (cl && !cl->extra.empty()) in.extra = &cl->extra;
     const auto started = start_build(in, out);
     if (!started) return;
     const double reach = *started;
@@ -42,6 +49,7 @@ class CellList {
     const bool periodic = dom.any_periodic();
     setup_grid(x, dom, reach, n);
     bounded_ = false;
+    require(!periodic || !in.extra, "cell list: extra reach needs a domain without periodic axes");
     if (!periodic) {
       if (cl) build_bounded<true>(in, out, cl);
       else build_bounded<false>(in, out, nullptr);
@@ -116,7 +124,6 @@ class CellList {
   void build_bounded(const SearchInput<D>& in, PairRows& out, Clearances* cl) {
     const auto& x = *in.x;
     const auto& rad = *in.radius;
-    const auto& im = *in.inv_mass;
     const std::size_t n = x.size();
     auto& dim = padded_dim_;
     std::size_t padded = 1;
@@ -151,6 +158,8 @@ class CellList {
       cl->gap.assign(n, cl->horizon);
       cl->block_limited.assign(n, 0);
     }
+    if (in.extra) find_far_pairs(in);
+    std::size_t next_far = 0;
     for (std::size_t i = 0; i < n; ++i) {
       const std::size_t first = out.partner.size();
       const std::ptrdiff_t ci = cell_of_[i];
@@ -163,9 +172,10 @@ class CellList {
           const std::uint32_t j = sorted[q];
           const Vec<D> dx = xi - x[j];
           if (candidate_pair<D>(i, j, dx, in)) out.partner.push_back(j);
-          else if constexpr (Clear) best = lower_gap(i, j, dx, rad, im, in.skin, best);
+          else if constexpr (Clear) best = lower_gap(i, j, dx, in, best);
         }
       }
+      for (; next_far < far_.size() && far_[next_far].first == i; ++next_far) out.partner.push_back(far_[next_far].second);
       if constexpr (Clear) {
         // Anything outside the block is at least the distance to the block's nearest face
         // away (a face with no cells beyond it, in the empty layers, does not count).
@@ -184,16 +194,52 @@ class CellList {
 
   // The gap of an unlisted pair, if it lowers `best` (squared test first: the root only
   // when it does).
-  static double lower_gap(std::size_t i, std::uint32_t j, const Vec<D>& dx, const std::vector<double>& rad,
-                          const std::vector<double>& im, double skin, double best) {
+  static double lower_gap(std::size_t i, std::uint32_t j, const Vec<D>& dx, const SearchInput<D>& in, double best) {
+    const auto& im = *in.inv_mass;
     if (j == i || (im[i] == 0.0 && im[j] == 0.0)) return best;
     const double d2 = dx.squaredNorm();
-    const double sum = rad[i] + rad[j];
+    const double sum = (*in.radius)[i] + (*in.radius)[j];
     const double reach = sum + best;
     if (!(d2 < reach * reach)) return best;
-    const double listed = sum + skin;
+    const double listed = listing_range(i, j, in);
     if (d2 < listed * listed) return best;  // a listed pair (in i's row or in j's)
     return std::min(best, std::sqrt(d2) - sum);
+  }
+
+  // The listed pairs that the 3^D block does not reach (a grain with extra reach and a
+  // partner two cells away), as (first, second) sorted: the rows take them in order. The
+  // 5^D block holds them all: each extra is at most r_max + skin/2 and a cell is at least
+  // 2 r_max + skin wide. A pair of two fast grains is found by both; the lower index keeps it.
+  void find_far_pairs(const SearchInput<D>& in) {
+    const auto& x = *in.x;
+    const auto& e = *in.extra;
+    const auto offset = stencil<5>();
+    far_.clear();
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      if (e[i] == 0.0) continue;
+      const std::ptrdiff_t ci = cell_of_[i];
+      for (std::size_t s = 0; s < offset.size(); ++s) {
+        if (inner_block(s)) continue;  // the rows' own search
+        const std::size_t cell = static_cast<std::size_t>(ci + offset[s]);
+        for (std::uint32_t q = cell_start_[cell]; q < cell_start_[cell + 1]; ++q) {
+          const std::uint32_t j = sorted_[q];
+          if (e[j] != 0.0 && j < i) continue;  // j's own scan lists it
+          const std::uint32_t a = static_cast<std::uint32_t>(std::min<std::size_t>(i, j));
+          const std::uint32_t b = static_cast<std::uint32_t>(std::max<std::size_t>(i, j));
+          if (candidate_pair<D>(a, b, Vec<D>(x[a] - x[b]), in)) far_.emplace_back(a, b);
+        }
+      }
+    }
+    std::sort(far_.begin(), far_.end());
+  }
+
+  // Whether stencil<5> cell s is in the central 3^D block.
+  static bool inner_block(std::size_t s) {
+    for (int k = 0; k < D; ++k, s /= 5) {
+      const int off = static_cast<int>(s % 5) - 2;
+      if (off < -1 || off > 1) return false;
+    }
+    return true;
   }
 
   // Distance from x (in padded cell ci) to the nearest face of the (2 layers + 1)^D block
@@ -232,10 +278,10 @@ class CellList {
   /// Makes particle i's clearance exact up to the horizon: the 5^D block around it holds
   /// every particle within 2 r_max + skin of its surface, and the horizon is no more.
   /// Uses the grid of the last build (same positions; bounded() must be true).
-  void refine(const SearchInput<D>& in, std::size_t i, Clearances& cl) const {
+  void refine(const SearchInput<D>& search, std::size_t i, Clearances& cl) const {
+    SearchInput<D> in = search;
+    if (!cl.extra.empty()) in.extra = &cl.extra;
     const auto& x = *in.x;
-    const auto& rad = *in.radius;
-    const auto& im = *in.inv_mass;
     const auto offset = stencil<5>();
     const std::uint32_t* start = cell_start_.data();
     const std::ptrdiff_t ci = cell_of_[i];
@@ -244,7 +290,7 @@ class CellList {
       const std::size_t cell = static_cast<std::size_t>(ci + off);
       for (std::uint32_t q = start[cell]; q < start[cell + 1]; ++q) {
         const std::uint32_t j = sorted_[q];
-        best = lower_gap(i, j, Vec<D>(x[i] - x[j]), rad, im, in.skin, best);
+        best = lower_gap(i, j, Vec<D>(x[i] - x[j]), in, best);
       }
     }
     cl.gap[i] = best;
@@ -319,6 +365,7 @@ class CellList {
   std::array<double, D> lo_{}, inv_size_{};
   std::size_t total_cells_ = 0;
   std::vector<std::uint32_t> cell_start_, cell_of_, sorted_, fill_;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> far_;  // find_far_pairs
   std::array<std::size_t, D> padded_dim_{};  // the bounded grid with its empty layers
   bool bounded_ = false;                     // the last build used the bounded grid
 };

@@ -68,16 +68,28 @@ struct SearchInput {
   const std::vector<double>* inv_mass;  // 0 = fixed
   double skin;
   const Domain<D>* domain;
+  // Optional per-particle extra reach (m, >= 0; nullptr: none): a pair is listed within
+  // r_i + r_j + skin + e_i + e_j. The cell list only: free flight gives fast grains one
+  // (engine/move_allowance.hpp).
+  const std::vector<double>* extra = nullptr;
 };
 
+/// Centre distance below which i and j are listed: r_i + r_j + skin (+ e_i + e_j).
+template <int D>
+inline double listing_range(std::size_t i, std::size_t j, const SearchInput<D>& in) {
+  double range = (*in.radius)[i] + (*in.radius)[j] + in.skin;
+  if (in.extra) range += (*in.extra)[i] + (*in.extra)[j];
+  return range;
+}
+
 /// Both searches accept a candidate j of particle i by this one rule: j after i, not two
-/// fixed particles (they never interact), and centres within r_i + r_j + skin (dx is
+/// fixed particles (they never interact), and centres within listing_range (dx is
 /// x_i minus the image of x_j that i sees).
 template <int D>
 inline bool candidate_pair(std::size_t i, std::size_t j, const Vec<D>& dx, const SearchInput<D>& in) {
   if (j <= i) return false;
   if ((*in.inv_mass)[i] == 0.0 && (*in.inv_mass)[j] == 0.0) return false;
-  const double range = (*in.radius)[i] + (*in.radius)[j] + in.skin;
+  const double range = listing_range(i, j, in);
   return dx.squaredNorm() < range * range;
 }
 
