@@ -191,9 +191,8 @@ TEST_CASE("free flight: a checkpoint mid-fall resumes to the same bits") {
 TEST_CASE_TEMPLATE("free flight: a dense stream at 3 m/s misses no contact, the same bits, fewer rebuilds", Dim,
                    std::integral_constant<int, 2>, std::integral_constant<int, 3>) {
   constexpr int D = Dim::value;
-  // Brute force at every step with the sort on (fails if a fast grain's listing misses the
-  // partners two cells away, or if its extra reach is not counted as listed: both checked
-  // by breaking them) ...
+  // Brute force at every step with the sort on (the fast grains' widened listing and
+  // clearances at work in a crowd; the partners two cells away are checked head on below) ...
   auto sim = stream<D>(true, 5);
   std::size_t mismatches = 0, checked = 0;
   sim.add_observer(1, [&](const Simulation<D>& s) {
@@ -204,7 +203,7 @@ TEST_CASE_TEMPLATE("free flight: a dense stream at 3 m/s misses no contact, the 
   CHECK(checked > 0u);
   CHECK(mismatches == 0u);
   // ... and, with the sort off, the same trajectory as the skin rule with fewer rebuilds.
-  // Measured: 0.10 (2D) and 0.15 (3D) of the skin rule's rebuilds; asked: below 0.5.
+  // Measured: 0.24 (2D) and 0.27 (3D) of the skin rule's rebuilds; asked: below 0.5.
   auto on = stream<D>(true, 0);
   auto off = stream<D>(false, 0);
   on.run(12000);
