@@ -21,19 +21,43 @@ namespace {
 
 constexpr double k_d = 0.01;
 
-// A bed of 10^(D-1) x 3 lattice grains and, above it, a sparse rain (3 d apart) released
-// at 1 m/s downwards, in a box of plane walls; removal bounds 5 d outside the walls.
+constexpr int k_bed = 10;                 // bed grains per horizontal axis
+constexpr double k_box = k_bed * 1.3 * k_d;  // inner width of the walled box
+
+// A box of plane walls k_box wide; removal bounds 5 d outside the walls.
 template <int D>
-Simulation<D> rain(bool free_flight, std::uint32_t sort_every) {
+Simulation<D> walled_box(bool free_flight, std::uint32_t sort_every) {
   const auto p = contact::ContactParams::paper_default();
   SimulationOptions<D> o;
   o.free_flight = free_flight;
   o.sort_every_rebuilds = sort_every;
-  const int n = 10;
-  const double L = n * 1.3 * k_d;
-  o.domain = Domain<D>::box(Vec<D>::Constant(-5 * k_d), Vec<D>::Constant(L + 40 * k_d));
+  o.domain = Domain<D>::box(Vec<D>::Constant(-5 * k_d), Vec<D>::Constant(k_box + 40 * k_d));
   Simulation<D> sim(contact::HookeHistory(p), 5e-6, o);
-  test::box_walls(sim, L, p);
+  test::box_walls(sim, k_box, p);
+  return sim;
+}
+
+// The bed: k_bed^(D-1) x 3 grains at rest on a 1.3 d lattice, jittered.
+template <int D>
+void add_bed(Simulation<D>& sim, Rng& rng) {
+  int bed = 1;
+  for (int k = 0; k < D - 1; ++k) bed *= k_bed;
+  for (int s = 0; s < bed * 3; ++s) {
+    Vec<D> x;
+    int c = s;
+    for (int k = 0; k < D - 1; ++k) {
+      x[k] = (c % k_bed + 0.5) * 1.3 * k_d + 0.04 * k_d * (rng.uniform() - 0.5);
+      c /= k_bed;
+    }
+    x[D - 1] = (c + 0.5) * 1.3 * k_d;
+    sim.add_particle(x, k_d * (0.4 + 0.2 * rng.uniform()), Role::bulk, Vec<D>::Zero());
+  }
+}
+
+// The bed and, above it, a sparse rain (3 d apart) released at 1 m/s downwards.
+template <int D>
+Simulation<D> rain(bool free_flight, std::uint32_t sort_every) {
+  auto sim = walled_box<D>(free_flight, sort_every);
   Rng rng(11);
   const int per_axis = 4;  // rain grains per horizontal axis, 3 d apart
   const int layers = D == 2 ? 8 : 4;
@@ -52,19 +76,7 @@ Simulation<D> rain(bool free_flight, std::uint32_t sort_every) {
     v[D - 1] = -1.0;
     sim.add_particle(x, k_d * (0.4 + 0.2 * rng.uniform()), Role::bulk, v);
   }
-  // the bed: a 1.3 d lattice, three rows deep, jittered
-  int bed = 1;
-  for (int k = 0; k < D - 1; ++k) bed *= n;
-  for (int s = 0; s < bed * 3; ++s) {
-    Vec<D> x;
-    int c = s;
-    for (int k = 0; k < D - 1; ++k) {
-      x[k] = (c % n + 0.5) * 1.3 * k_d + 0.04 * k_d * (rng.uniform() - 0.5);
-      c /= n;
-    }
-    x[D - 1] = (c + 0.5) * 1.3 * k_d;
-    sim.add_particle(x, k_d * (0.4 + 0.2 * rng.uniform()), Role::bulk, Vec<D>::Zero());
-  }
+  add_bed(sim, rng);
   return sim;
 }
 
@@ -73,15 +85,7 @@ Simulation<D> rain(bool free_flight, std::uint32_t sort_every) {
 // extra reach is ~0.5 d, so its listed partners reach past the search's 3^D block.
 template <int D>
 Simulation<D> stream(bool free_flight, std::uint32_t sort_every) {
-  const auto p = contact::ContactParams::paper_default();
-  SimulationOptions<D> o;
-  o.free_flight = free_flight;
-  o.sort_every_rebuilds = sort_every;
-  const int n = 10;
-  const double L = n * 1.3 * k_d;
-  o.domain = Domain<D>::box(Vec<D>::Constant(-5 * k_d), Vec<D>::Constant(L + 40 * k_d));
-  Simulation<D> sim(contact::HookeHistory(p), 5e-6, o);
-  test::box_walls(sim, L, p);
+  auto sim = walled_box<D>(free_flight, sort_every);
   Rng rng(5);
   const int per_axis = 3, layers = D == 2 ? 8 : 4;
   int total = 1;
@@ -90,7 +94,7 @@ Simulation<D> stream(bool free_flight, std::uint32_t sort_every) {
     Vec<D> x, v;
     int c = s;
     for (int k = 0; k < D - 1; ++k) {
-      x[k] = 0.5 * L + (c % per_axis - 1) * 1.1 * k_d;
+      x[k] = 0.5 * k_box + (c % per_axis - 1) * 1.1 * k_d;
       v[k] = 0.3 * (2 * rng.uniform() - 1);
       c /= per_axis;
     }
@@ -98,18 +102,7 @@ Simulation<D> stream(bool free_flight, std::uint32_t sort_every) {
     v[D - 1] = -3.0 + 0.3 * (2 * rng.uniform() - 1);
     sim.add_particle(x, k_d * (0.45 + 0.05 * rng.uniform()), Role::bulk, v);
   }
-  int bed = 1;
-  for (int k = 0; k < D - 1; ++k) bed *= n;
-  for (int s = 0; s < bed * 3; ++s) {
-    Vec<D> x;
-    int c = s;
-    for (int k = 0; k < D - 1; ++k) {
-      x[k] = (c % n + 0.5) * 1.3 * k_d + 0.04 * k_d * (rng.uniform() - 0.5);
-      c /= n;
-    }
-    x[D - 1] = (c + 0.5) * 1.3 * k_d;
-    sim.add_particle(x, k_d * (0.4 + 0.2 * rng.uniform()), Role::bulk, Vec<D>::Zero());
-  }
+  add_bed(sim, rng);
   return sim;
 }
 
@@ -153,7 +146,8 @@ TEST_CASE_TEMPLATE("free flight: the same trajectory as the skin rule, with fewe
   CHECK(on.particles().v == off.particles().v);
   // The point of it: falling grains trigger most rebuilds under the skin rule. Measured:
   // in flight 0.41 (2D) and 0.43 (3D; the bed settling meanwhile rebuilds both), overall
-  // 0.42 and 0.60; asked: below 0.6 and 0.8.
+  // 0.31 and 0.44 (0.42 and 0.60 before fast grains got their extra reach); asked: below
+  // 0.6 and 0.8.
   const double overall = static_cast<double>(on.rebuild_count()) / static_cast<double>(off.rebuild_count());
   MESSAGE("rebuilds, free flight / skin rule: in flight ", in_flight, ", overall ", overall);
   CHECK(in_flight < 0.6);
