@@ -7,7 +7,6 @@
 // bit flips, versions) with its checksum; a file can still be crafted to pass it, so the
 // loader reads it as untrusted input: every count is bounded, every index, enum and
 // physical value is checked before it is used, and the error names the field.
-#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -119,7 +118,7 @@ struct Checkpoint {
       const auto& extra_reach = s.allowance_.extra_reach();
       require(extra_reach.empty() || extra_reach.size() == rows, "checkpoint '", path, "' is inconsistent: ",
               extra_reach.size(), " extra reaches for ", rows, " neighbour list rows");
-      const double cap = n ? *std::max_element(s.p_.radius.begin(), s.p_.radius.end()) + 0.5 * s.opt_.skin : 0.0;
+      const double cap = n ? decltype(s.allowance_)::extra_cap(s.opt_, s.p_) : 0.0;
       for (const double e : extra_reach)
         require(e >= 0 && e <= cap, "checkpoint '", path, "' is inconsistent: an extra reach of ", e,
                 " m is outside [0, r_max + skin/2]");

@@ -30,6 +30,15 @@ class MoveAllowance {
     return o.free_flight && o.neighbor == NeighborMethod::cell_list && !o.domain.any_periodic() && !p.empty();
   }
 
+  /// One interaction range, 2 r_max + skin: how far a clearance is searched.
+  static double horizon(const SimulationOptions<D>& o, const ParticleSet<D>& p) {
+    return 2 * *std::max_element(p.radius.begin(), p.radius.end()) + o.skin;
+  }
+  /// The largest extra reach, r_max + skin/2: the search's 5^D block holds its partners.
+  static double extra_cap(const SimulationOptions<D>& o, const ParticleSet<D>& p) {
+    return *std::max_element(p.radius.begin(), p.radius.end()) + 0.5 * o.skin;
+  }
+
   /// Steps of flight at its current speed that a fast grain's extra reach is sized for.
   static constexpr double k_flight_steps = 200;
 
@@ -40,9 +49,8 @@ class MoveAllowance {
   /// its allowance, cover that many steps of flight beside the grains it falls with.
   Clearances* request(const SimulationOptions<D>& o, const ParticleSet<D>& p, double dt) {
     if (!applies(o, p)) return nullptr;
-    const double rmax = *std::max_element(p.radius.begin(), p.radius.end());
-    clearances_.horizon = 2 * rmax + o.skin;
-    const double cap = rmax + 0.5 * o.skin;
+    clearances_.horizon = horizon(o, p);
+    const double cap = extra_cap(o, p);
     auto& e = clearances_.extra;
     e.assign(p.size(), 0.0);
     for (std::size_t i = 0; i < p.size(); ++i) {
@@ -92,7 +100,7 @@ class MoveAllowance {
                neighbor::CellList<D>& cells, const Walls& walls) {
     if (applies(o, p)) {
       Clearances* cl = &clearances_;
-      cl->horizon = 2 * *std::max_element(p.radius.begin(), p.radius.end()) + o.skin;
+      cl->horizon = horizon(o, p);
       neighbor::PairRows scratch;
       const neighbor::SearchInput<D> in{&at, &p.radius, &p.inv_mass, o.skin, &o.domain};
       cells.build(in, scratch, cl);
