@@ -29,6 +29,7 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <span>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -51,6 +52,7 @@
 #include "grainline/engine/sleep.hpp"
 #include "grainline/engine/stability_guard.hpp"
 #include "grainline/engine/wall_contacts.hpp"
+#include "grainline/integrate/movers.hpp"
 #include "grainline/integrate/steppers.hpp"
 #include "grainline/neighbor/cell_list.hpp"
 #include "grainline/neighbor/cell_order.hpp"
@@ -251,6 +253,7 @@ class Simulation {
   /// which keep contact histories consistent.
   ParticleSet<D>& particles_mut() {
     forces_current_ = false;
+    movers_current_ = false;  // a fixed particle may be set moving, or moved
     edited_ = true;  // checked at the next run(), so a bad edit is blamed on the edit
     return p_;
   }
@@ -376,6 +379,7 @@ class Simulation {
     if (need_rebuild_ || !store_.built) rebuild();
     else if (allowance_.size() != p_.size())  // a restored checkpoint
       allowance_.restore(p_, x_build_, opt_, dt_, cells_, walls_);
+    if (k_stepper_takes_runs && !movers_current_) find_movers();  // after an edit or a restored checkpoint
     if (!forces_current_) compute_forces(false);
   }
 
@@ -414,21 +418,42 @@ class Simulation {
       const Vec<D>* __restrict v = p_.v.data();
       const Spin<D>* __restrict w = p_.w.data();
       const double* __restrict rad = p_.radius.data();
-      stepper_.initial_integrate(p_, dt_, [&](std::size_t i) {
+      auto hook = [&](std::size_t i) {
         past |= !((x[i] - xb[i]).squaredNorm() <= lim[i]);
         f[i] = (im[i] != 0.0 ? m[i] : 0.0) * g;
         tq[i] = DimTraits<D>::zero_spin();
         pk[i] = {x[i], rad[i]};
         mo[i] = {v[i], rad[i] * w[i]};
-      });
+      };
+      if constexpr (k_stepper_takes_runs) {
+        // Still particles (fixed, at rest) keep their position and records; their force
+        // is reset for the coming evaluation (what the base feels is read from it). One
+        // call, so that the compiler inlines the loop and its hook.
+        const integrate::IndexRun all = integrate::all_of(p_);
+        const bool skip = skip_still();
+        stepper_.initial_integrate(p_, dt_, skip ? std::span<const integrate::IndexRun>(movers_.moving)
+                                                 : std::span<const integrate::IndexRun>(&all, 1), hook);
+        if (skip)
+          integrate::for_each_in(movers_.still, [&](std::size_t i) {
+            f[i] = Vec<D>::Zero();
+            tq[i] = DimTraits<D>::zero_spin();
+          });
+      } else {
+        stepper_.initial_integrate(p_, dt_, hook);
+      }
     }
-    if (past) rebuild();  // (it also stops on a non-finite position)
-    if (past) engine::pack_records(p_, pair_loop_.where, pair_loop_.motion);  // the rebuild may have moved or removed particles
+    if (past) rebuild();  // (it also stops on a non-finite position, and packs the records)
     compute_forces(true, /*weights_set=*/true);
     const double gn = opt_.gravity.norm();
     auto evaluated = [&](auto&& visit) { pair_loop_.for_each_evaluated(store_, visit); };
     if (opt_.sleep.enabled) sleep_.hold(p_, opt_.sleep, gn, evaluated);
-    stepper_.final_integrate(p_, dt_);
+    if constexpr (k_stepper_takes_runs) {
+      const integrate::IndexRun all = integrate::all_of(p_);
+      stepper_.final_integrate(p_, dt_, skip_still() ? std::span<const integrate::IndexRun>(movers_.moving)
+                                                     : std::span<const integrate::IndexRun>(&all, 1));
+    } else {
+      stepper_.final_integrate(p_, dt_);
+    }
     if (opt_.sleep.enabled) sleep_.update(p_, opt_.sleep, dt_, gn, evaluated);
     ++step_;
     time_ += dt_;
@@ -493,6 +518,24 @@ class Simulation {
     }
     x_build_ = p_.x;
     allowance_.set(p_, x_build_, opt_, dt_, cells_, walls_);  // how far each may move till the next
+    find_movers();  // particles were added, removed or reordered
+  }
+
+  // ---- still particles (integrate/movers.hpp)
+  static constexpr bool k_stepper_takes_runs =
+      requires(Stepper s, ParticleSet<D>& p, std::span<const integrate::IndexRun> r) { s.final_integrate(p, 0.0, r); };
+  // Whether this step may leave the still particles alone: the stepper takes runs, and
+  // the runs and the still particles' records are current (particles_mut() may have
+  // changed anything since they were found).
+  bool skip_still() const { return k_stepper_takes_runs && movers_current_; }
+  // The runs, and every record packed: a still particle's record is not rewritten until
+  // the runs are found again.
+  void find_movers() {
+    if constexpr (k_stepper_takes_runs) {
+      movers_.find(p_);
+      movers_current_ = true;
+    }
+    engine::pack_records(p_, pair_loop_.where, pair_loop_.motion);
   }
 
   // Reorders particles (keep[k] = old index of new particle k; a subset removes) and maps
@@ -579,6 +622,8 @@ class Simulation {
   std::vector<Vec<D>> x_build_;  // positions at the last rebuild (the skin check)
   neighbor::PairRows spare_rows_;  // the previous pair list, refilled by the next rebuild
   engine::MoveAllowance<D> allowance_;  // per particle: how far it may move before a rebuild
+  integrate::Movers movers_;  // runs of particles the stepper moves, and of still ones
+  bool movers_current_ = false;
   neighbor::CellList<D> cells_;
   neighbor::KdTreeSearch<D> kdtree_;
   bool need_rebuild_ = true;

@@ -3,7 +3,9 @@
 // LAMMPS fix split): initial_integrate before forces, final_integrate after. The
 // simulation loop calls only these two and does not know which stepper it runs.
 #include <concepts>
+#include <span>
 
+#include "grainline/integrate/movers.hpp"
 #include "grainline/particles/particle_set.hpp"
 
 namespace grainline::integrate {
@@ -14,20 +16,31 @@ struct NoHook {
   void operator()(std::size_t) const {}
 };
 
-/// v += h F/m, w += h T/I for every particle (fixed ones have 1/m = 1/I = 0).
+/// The one run of every particle.
 template <int D>
-inline void kick(ParticleSet<D>& p, double h) {
-  const std::size_t n = p.size();
+IndexRun all_of(const ParticleSet<D>& p) {
+  return {0, static_cast<std::uint32_t>(p.size())};
+}
+
+/// v += h F/m, w += h T/I for the particles of the runs (fixed ones have 1/m = 1/I = 0).
+template <int D>
+inline void kick(ParticleSet<D>& p, double h, std::span<const IndexRun> runs) {
   auto* __restrict v = p.v.data();
   auto* __restrict w = p.w.data();
   const auto* __restrict f = p.f.data();
   const auto* __restrict t = p.torque.data();
   const double* __restrict im = p.inv_mass.data();
   const double* __restrict ii = p.inv_inertia.data();
-  for (std::size_t i = 0; i < n; ++i) {
-    v[i] += (h * im[i]) * f[i];
-    w[i] += (h * ii[i]) * t[i];
-  }
+  for (const IndexRun r : runs)  // (by value: the bounds stay in registers)
+    for (std::size_t i = r[0], e = r[1]; i < e; ++i) {
+      v[i] += (h * im[i]) * f[i];
+      w[i] += (h * ii[i]) * t[i];
+    }
+}
+template <int D>
+inline void kick(ParticleSet<D>& p, double h) {
+  const IndexRun all = all_of(p);
+  kick(p, h, {&all, 1});
 }
 
 template <class S, int D>
@@ -50,8 +63,13 @@ struct VelocityVerlet {
 
   template <int D, class Hook = NoHook>
   void initial_integrate(ParticleSet<D>& p, double dt, Hook&& after = {}) const {
+    const IndexRun all = all_of(p);
+    initial_integrate(p, dt, {&all, 1}, after);
+  }
+  /// Only the particles of the runs (Movers: the others are fixed and at rest).
+  template <int D, class Hook = NoHook>
+  void initial_integrate(ParticleSet<D>& p, double dt, std::span<const IndexRun> runs, Hook&& after) const {
     const double h = 0.5 * dt;
-    const std::size_t n = p.size();
     // Raw restrict pointers: through the vectors the compiler reloads every base pointer
     // after each store (measured: ~10 % of this loop's instructions).
     auto* __restrict x = p.x.data();
@@ -61,18 +79,23 @@ struct VelocityVerlet {
     const auto* __restrict t = p.torque.data();
     const double* __restrict im = p.inv_mass.data();
     const double* __restrict ii = p.inv_inertia.data();
-    for (std::size_t i = 0; i < n; ++i) {
-      v[i] += (h * im[i]) * f[i];
-      x[i] += dt * v[i];
-      w[i] += (h * ii[i]) * t[i];
-    }
+    for (const IndexRun r : runs)
+      for (std::size_t i = r[0], e = r[1]; i < e; ++i) {
+        v[i] += (h * im[i]) * f[i];
+        x[i] += dt * v[i];
+        w[i] += (h * ii[i]) * t[i];
+      }
     // The bookkeeping in a loop of its own: the integration loop stays short (measured:
     // 0.5-0.7 % fewer instructions than calling the hook in it).
-    for (std::size_t i = 0; i < n; ++i) after(i);
+    for_each_in(runs, after);
   }
   template <int D>
   void final_integrate(ParticleSet<D>& p, double dt) const {
     kick(p, 0.5 * dt);
+  }
+  template <int D>
+  void final_integrate(ParticleSet<D>& p, double dt, std::span<const IndexRun> runs) const {
+    kick(p, 0.5 * dt, runs);
   }
 };
 
@@ -85,15 +108,23 @@ struct SymplecticEuler {
 
   template <int D, class Hook = NoHook>
   void initial_integrate(ParticleSet<D>& p, double dt, Hook&& after = {}) const {
-    const std::size_t n = p.size();
-    for (std::size_t i = 0; i < n; ++i) {
+    const IndexRun all = all_of(p);
+    initial_integrate(p, dt, {&all, 1}, after);
+  }
+  template <int D, class Hook = NoHook>
+  void initial_integrate(ParticleSet<D>& p, double dt, std::span<const IndexRun> runs, Hook&& after) const {
+    for_each_in(runs, [&](std::size_t i) {
       p.x[i] += dt * p.v[i];
       after(i);
-    }
+    });
   }
   template <int D>
   void final_integrate(ParticleSet<D>& p, double dt) const {
     kick(p, dt);
+  }
+  template <int D>
+  void final_integrate(ParticleSet<D>& p, double dt, std::span<const IndexRun> runs) const {
+    kick(p, dt, runs);
   }
 };
 
