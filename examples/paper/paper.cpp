@@ -188,18 +188,10 @@ struct Frame {
 };
 
 /// Displacement lines seeded on a lattice of cells (every `stride`-th along each axis) where
-/// |S| is drawn, not only along the top: the surface flow is parallel to the surface, so lines
-/// seeded at the top stay there and the moving interior shows none (Supp. Note 4's frames show
-/// the whole flow).
+/// |S| is drawn (analysis::seeds_on_lattice).
 analysis::StreamlineSet<2> displacement_lines(const Frame::VF& disp, int stride, analysis::TraceOptions opt) {
   const analysis::GridSampler<2> sampler(disp, 1);
-  const auto& g = sampler.grid();
-  std::vector<Vec2> seeds;
-  for (int j = stride / 2; j < g.cells[1]; j += stride)
-    for (int i = stride / 2; i < g.cells[0]; i += stride) {
-      const std::size_t c = g.flatten({i, j});
-      if (sampler.valid(c) && disp.mean(c).norm() >= opt.min_magnitude) seeds.push_back(g.center(c));
-    }
+  const auto seeds = analysis::seeds_on_lattice(sampler, stride, opt.min_magnitude);
   return analysis::trace_streamlines<2>(sampler, std::span<const Vec2>(seeds), opt);
 }
 

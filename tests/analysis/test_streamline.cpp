@@ -283,6 +283,35 @@ TEST_CASE("Streamlines: seeds along the top of the data and below a given surfac
   CHECK(below[1].isApprox(Vec2(0.5, 0.45)));
 }
 
+TEST_CASE("Streamlines: seeds on a lattice of cells where the field is drawn") {
+  // A 5 x 5 grid, value (0, j) in row j (|value| = j), row 4 without data. Stride 2 visits
+  // cells 1 and 3 of each axis: (1,1), (3,1), (1,3), (3,3), first axis fastest; all valid
+  // with |value| 1 and 3. A threshold of 2 keeps row 3 only; stride 1 with no threshold
+  // gives every valid cell (20); stride 6 starts at cell 3 and gives (3,3) alone.
+  const auto grid = Grid<2>::covering({0, 0}, {0.49, 0.49}, Vec2::Constant(0.1));
+  std::vector<Vec2> values(grid.size());
+  std::vector<std::uint8_t> valid(grid.size(), 0);
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j) {
+      values[grid.flatten({i, j})] = Vec2(0, j);
+      valid[grid.flatten({i, j})] = j < 4;
+    }
+  const GridSampler<2> s(grid, values, valid);
+  const auto all = seeds_on_lattice(s, 2);
+  REQUIRE(all.size() == 4);
+  CHECK(all[0].isApprox(grid.center(grid.flatten({1, 1}))));
+  CHECK(all[1].isApprox(grid.center(grid.flatten({3, 1}))));
+  CHECK(all[2].isApprox(grid.center(grid.flatten({1, 3}))));
+  CHECK(all[3].isApprox(grid.center(grid.flatten({3, 3}))));
+  const auto fast = seeds_on_lattice(s, 2, 2.0);
+  REQUIRE(fast.size() == 2);
+  CHECK(fast[0].isApprox(grid.center(grid.flatten({1, 3}))));
+  CHECK(seeds_on_lattice(s, 1).size() == 20);
+  REQUIRE(seeds_on_lattice(s, 6).size() == 1);
+  CHECK(seeds_on_lattice(s, 6)[0].isApprox(grid.center(grid.flatten({3, 3}))));
+  CHECK_THROWS_WITH_AS(seeds_on_lattice(s, 0), doctest::Contains("stride must be >= 1"), Error);
+}
+
 TEST_CASE("Streamlines in 3D: trilinear interpolation, a horizontal circle and a vertical drop") {
   // u = (-y, x, 0) on a 3D grid: trilinear interpolation is exact for it, so the line from
   // (1, 0, 0.5) is the horizontal unit circle at z = 0.5: RK4 with 128 steps closes it to

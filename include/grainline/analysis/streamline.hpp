@@ -478,6 +478,41 @@ std::vector<Vec<G>> seeds_along_top(const GridSampler<G>& sampler, int stride = 
   return seeds;
 }
 
+/// One seed per `stride`-th cell along each axis (starting stride/2 in), at the centre of
+/// each valid cell whose value is at least `min_magnitude` long: seeds wherever the field is
+/// drawn, not only along the top. (A pile's surface flow runs along the surface, so lines
+/// seeded at the top stay there and the moving interior shows none; Supp. Note 4's frames
+/// show the whole flow.)
+template <int G>
+std::vector<Vec<G>> seeds_on_lattice(const GridSampler<G>& sampler, int stride, double min_magnitude = 0) {
+  require(stride >= 1, "seeds_on_lattice: stride must be >= 1");
+  require(std::isfinite(min_magnitude) && min_magnitude >= 0, "seeds_on_lattice: min_magnitude must be >= 0, got ",
+          min_magnitude);
+  const auto& g = sampler.grid();
+  std::vector<Vec<G>> seeds;
+  std::array<int, G> ijk;
+  ijk.fill(stride / 2);
+  for (bool more = true; more;) {
+    bool inside = true;
+    for (int k = 0; k < G; ++k) inside = inside && ijk[k] < g.cells[k];
+    if (inside) {
+      const std::size_t c = g.flatten(ijk);
+      if (sampler.valid(c) && sampler.value(c).norm() >= min_magnitude) seeds.push_back(g.center(c));
+    }
+    // The next lattice point, the first axis fastest.
+    more = false;
+    for (int k = 0; k < G; ++k) {
+      ijk[k] += stride;
+      if (ijk[k] < g.cells[k]) {
+        more = true;
+        break;
+      }
+      ijk[k] = stride / 2;
+    }
+  }
+  return seeds;
+}
+
 /// Seeds `depth` below a given free surface: at each horizontal position q (G-1 values),
 /// the point (q, height(q) - depth). For a measured mean surface height (paper Figs 2-3,
 /// dashed lines).
