@@ -52,6 +52,7 @@
 #include <filesystem>
 #include <functional>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -61,6 +62,7 @@
 #include "grainline/analysis/random_walk.hpp"
 #include "grainline/analysis/streamline.hpp"
 #include "grainline/integrate/gear.hpp"
+#include "grainline/io/replace_file.hpp"
 #include "support/study_piles.hpp"
 
 using namespace grainline;
@@ -345,7 +347,7 @@ void run_pile(const Setting& st, int seed, int particles, const std::string& pat
     for (auto& ch : err)
       if (ch == ',' || ch == '"' || ch == '\n') ch = ';';
   }
-  std::ofstream f(path + ".tmp");
+  std::ostringstream f;  // written whole or not at all (replace_file): a kill loses no summary
   f << k_header;
   f.precision(10);
   f << st.name << ',' << seed << ',' << particles << ',' << ok << ',' << err << ',' << settled << ',' << cpu << ','
@@ -400,8 +402,7 @@ void run_pile(const Setting& st, int seed, int particles, const std::string& pat
     else f << ',';
     f << '\n';
   }
-  f.close();
-  std::filesystem::rename(path + ".tmp", path);
+  io::replace_file(path, f.str());
   if (ok && hook) hook(net, base_top);
   std::printf("  %-14s seed %3d: %s cpu %.1f s, steps %llu, rebuilds %llu%s%s\n", st.name.c_str(), seed,
               ok ? "ok" : "FAILED", cpu, static_cast<unsigned long long>(steps),
@@ -480,7 +481,7 @@ LineStats contact_lines(const analysis::ContactNetwork<2>& net, std::span<const 
 
 void analysis_rows(const analysis::ContactNetwork<2>& net, double base_top, int seed, const std::string& path) {
   const auto R = analysis::contact_vectors(net);
-  std::ofstream f(path + ".tmp");
+  std::ostringstream f;  // written whole or not at all (replace_file): a kill loses no summary
   f << "setting,seed,cell_dp,step_cells,scheme,cpu_s,lines,used,reach_fraction,tilt_deg,drift_dp,length_dp\n";
   f.precision(10);
   for (const auto& a : analysis_settings()) {
@@ -496,8 +497,7 @@ void analysis_rows(const analysis::ContactNetwork<2>& net, double base_top, int 
     f << a.name << ',' << seed << ',' << a.cell_dp << ',' << a.step_cells << ',' << scheme << ',' << cpu << ','
       << r.lines << ',' << r.used << ',' << r.reach << ',' << r.tilt << ',' << r.drift << ',' << r.length << '\n';
   }
-  f.close();
-  std::filesystem::rename(path + ".tmp", path);
+  io::replace_file(path, f.str());
 }
 
 // ---- walks per particle of the Monte Carlo RW, on one pile's network (amendment of 14:33)
@@ -528,7 +528,7 @@ void walks_rows(const analysis::ContactNetwork<2>& net, int seed, const std::str
   for (double x : pex)
     if (std::isfinite(x)) den += x * x;
   const double ex_stranded = ex.stranded_weight() / ex.source_weight;
-  std::ofstream f(path + ".tmp");
+  std::ostringstream f;  // written whole or not at all (replace_file): a kill loses no summary
   f << "setting,seed,walks_per_source,cpu_s,exact_cpu_s,profile_err,stranded_err,exact_stranded_fraction\n";
   f.precision(10);
   for (int w : k_walks) {
@@ -543,8 +543,7 @@ void walks_rows(const analysis::ContactNetwork<2>& net, int seed, const std::str
     f << "mc_w" << w << ',' << seed << ',' << w << ',' << cpu << ',' << ex_cpu << ',' << std::sqrt(num / den) << ','
       << mc.stranded_weight() / mc.source_weight - ex_stranded << ',' << ex_stranded << '\n';
   }
-  f.close();
-  std::filesystem::rename(path + ".tmp", path);
+  io::replace_file(path, f.str());
 }
 
 // ---- contact-level: head-on and the drop's ledger (deterministic)

@@ -153,23 +153,8 @@ class Summary {
     std::snprintf(b, sizeof b, "%.*g", digits, v);
     return b;
   }
-  /// Written to a temporary of this process, flushed, renamed over `path`.
-  void write(const std::string& path) const {
-    const std::string tmp = path + ".partial." + std::to_string(::getpid());
-    {
-      std::ofstream os(tmp);
-      require(static_cast<bool>(os), "cannot write '", tmp, "'");
-      os << head_.str() << body_.str() << "end=1\n";
-      os.flush();
-      require(static_cast<bool>(os), "writing '", tmp, "' failed (disk full?)");
-    }
-    std::error_code ec;
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) {
-      std::filesystem::remove(tmp, ec);
-      fail("cannot rename '", tmp, "' to '", path, "'");
-    }
-  }
+  /// Whole or not at all (io::replace_file: a temporary of this process, flushed, renamed).
+  void write(const std::string& path) const { io::replace_file(path, head_.str() + body_.str() + "end=1\n"); }
 
  private:
   std::ostringstream head_, body_;

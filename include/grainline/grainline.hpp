@@ -43,6 +43,7 @@
 #include "grainline/analysis/streamline.hpp"
 #include "grainline/io/binary.hpp"
 #include "grainline/io/lammps_deck.hpp"
+#include "grainline/io/replace_file.hpp"
 #include "grainline/io/lammps_dump.hpp"
 #include "grainline/io/csv.hpp"
 #include "grainline/io/ensemble_csv.hpp"

@@ -2,7 +2,6 @@
 // Little binary archive for checkpoints: a header with magic, format version and payload
 // length, the payload, and an FNV-1a checksum of the payload. A truncated or corrupt file
 // is detected before anything is used, and the error says which.
-#include <atomic>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -12,12 +11,9 @@
 #include <type_traits>
 #include <vector>
 
-#if __has_include(<unistd.h>)
-#include <unistd.h>
-#endif
-
 #include "grainline/core/error.hpp"
 #include "grainline/core/vec.hpp"
+#include "grainline/io/replace_file.hpp"
 
 namespace grainline::io {
 
@@ -55,56 +51,29 @@ class BinaryWriter {
     put_vector(v, [](BinaryWriter& w, const T& e) { w.put(e); });
   }
   void raw(const void* p, std::size_t n) {
-    const auto* c = static_cast<const unsigned char*>(p);
-    buf_.insert(buf_.end(), c, c + n);
+    if (n == 0) return;  // (memcpy from a null pointer is undefined even for 0 bytes)
+    // resize + memcpy: GCC 12 warns falsely (-Wstringop-overflow) on insert() here.
+    const std::size_t at = buf_.size();
+    buf_.resize(at + n);
+    std::memcpy(buf_.data() + at, p, n);
   }
   const std::vector<unsigned char>& bytes() const { return buf_; }
 
-  /// Writes header + payload + checksum through a temporary file of its own (named after
-  /// the process and a counter, so two writers never share one), flushed to disk before
-  /// it is renamed over `path`: a crash or kill during a save leaves the previous file
-  /// whole, and a file under the final name is always complete.
+  /// Writes header + payload + checksum, whole or not at all (replace_file: a crash or kill
+  /// during a save leaves the previous file whole).
   void save(const std::string& path, const std::string& magic, std::uint32_t version) const {
-    static std::atomic<std::uint64_t> counter{0};
-    const std::string tmp = path + ".partial." + std::to_string(process_id()) + "." + std::to_string(counter++);
-    std::FILE* f = std::fopen(tmp.c_str(), "wb");
-    require(f != nullptr, "cannot open '", tmp, "' for writing (the folder of '", path,
-            "' must exist and be writable)");
     const std::uint64_t n = buf_.size();
     const std::uint64_t h = fnv1a64(buf_.data(), buf_.size());
-    bool ok = std::fwrite(magic.data(), 1, magic.size(), f) == magic.size();
-    ok = ok && std::fwrite(&version, sizeof version, 1, f) == 1;
-    ok = ok && std::fwrite(&n, sizeof n, 1, f) == 1;
-    ok = ok && (n == 0 || std::fwrite(buf_.data(), 1, n, f) == n);
-    ok = ok && std::fwrite(&h, sizeof h, 1, f) == 1;
-    ok = ok && std::fflush(f) == 0 && sync_to_disk(f);
-    ok = (std::fclose(f) == 0) && ok;
-    if (!ok) {
-      std::remove(tmp.c_str());
-      fail("writing '", tmp, "' failed (disk full?); '", path, "' was not changed");
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-      std::remove(tmp.c_str());
-      fail("cannot rename '", tmp, "' to '", path, "'; '", path, "' was not changed");
-    }
+    replace_file(path, [&](std::FILE* f) {
+      bool ok = std::fwrite(magic.data(), 1, magic.size(), f) == magic.size();
+      ok = ok && std::fwrite(&version, sizeof version, 1, f) == 1;
+      ok = ok && std::fwrite(&n, sizeof n, 1, f) == 1;
+      ok = ok && (n == 0 || std::fwrite(buf_.data(), 1, n, f) == n);
+      return ok && std::fwrite(&h, sizeof h, 1, f) == 1;
+    });
   }
 
  private:
-  static long process_id() {
-#if __has_include(<unistd.h>)
-    return static_cast<long>(::getpid());
-#else
-    return 0;
-#endif
-  }
-  static bool sync_to_disk(std::FILE* f) {
-#if __has_include(<unistd.h>)
-    return ::fsync(::fileno(f)) == 0;
-#else
-    (void)f;
-    return true;
-#endif
-  }
   std::vector<unsigned char> buf_;
 };
 
