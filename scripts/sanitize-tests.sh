@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# A small set of fast tests (the checkpoint loader, its untrusted-input checks and the io
-# readers and writers) built with -fsanitize=address,undefined and run: a heap or
-# stack overflow, a use after free, a leak or undefined behaviour fails them, even where
+# A small set of fast tests (the checkpoint loader, its untrusted-input checks, the still
+# particles, the io readers and writers) built with -fsanitize=address,undefined and run: a
+# heap or stack overflow, a use after free, a leak or undefined behaviour fails them, even where
 # the Release build happens to pass.
 #
 #   scripts/sanitize-tests.sh
@@ -9,7 +9,7 @@
 # Environment: SAN_BUILD (build folder, default build-asan), SAN_CXX (compiler, default
 # clang++, else g++), SAN_JOBS (build jobs, default nproc).
 # Exit status: ctest's (0 when every test passed clean).
-# The targets are few on purpose: every sanitized test compiles on its own (these 7 take
+# The targets are few on purpose: every sanitized test compiles on its own (7 of these take
 # about 8 CPU minutes with clang 14, 2.5 of them test_checkpoint.cpp; the tests then run
 # in under a minute), and CI runs this after the whole Release suite (scripts/run-tests.sh).
 set -euo pipefail
@@ -24,7 +24,8 @@ if ! command -v "$cxx" >/dev/null; then
 fi
 jobs=${SAN_JOBS:-$(nproc)}
 targets=(engine_test_checkpoint engine_test_checkpoint_untrusted
-         io_test_binary io_test_lammps_dump io_test_csv_vtk io_test_contacts_csv io_test_lammps_deck)
+         engine_test_still io_test_binary io_test_replace_file io_test_lammps_dump io_test_csv_vtk
+         io_test_contacts_csv io_test_lammps_deck)
 flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
 # -O1: the sanitized code stays fast enough for the physics the checkpoint tests run.
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER="$cxx" \
