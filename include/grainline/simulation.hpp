@@ -430,10 +430,8 @@ class Simulation {
         // is reset for the coming evaluation (what the base feels is read from it). One
         // call, so that the compiler inlines the loop and its hook.
         const integrate::IndexRun all = integrate::all_of(p_);
-        const bool skip = skip_still();
-        stepper_.initial_integrate(p_, dt_, skip ? std::span<const integrate::IndexRun>(movers_.moving)
-                                                 : std::span<const integrate::IndexRun>(&all, 1), hook);
-        if (skip)
+        stepper_.initial_integrate(p_, dt_, runs_to_move(all), hook);
+        if (skip_still())
           integrate::for_each_in(movers_.still, [&](std::size_t i) {
             f[i] = Vec<D>::Zero();
             tq[i] = DimTraits<D>::zero_spin();
@@ -449,8 +447,7 @@ class Simulation {
     if (opt_.sleep.enabled) sleep_.hold(p_, opt_.sleep, gn, evaluated);
     if constexpr (k_stepper_takes_runs) {
       const integrate::IndexRun all = integrate::all_of(p_);
-      stepper_.final_integrate(p_, dt_, skip_still() ? std::span<const integrate::IndexRun>(movers_.moving)
-                                                     : std::span<const integrate::IndexRun>(&all, 1));
+      stepper_.final_integrate(p_, dt_, runs_to_move(all));
     } else {
       stepper_.final_integrate(p_, dt_);
     }
@@ -528,6 +525,10 @@ class Simulation {
   // the runs and the still particles' records are current (particles_mut() may have
   // changed anything since they were found).
   bool skip_still() const { return k_stepper_takes_runs && movers_current_; }
+  // What the stepper moves this step: the movers' runs, or `all` (the one run of everyone).
+  std::span<const integrate::IndexRun> runs_to_move(const integrate::IndexRun& all) const {
+    return skip_still() ? std::span<const integrate::IndexRun>(movers_.moving) : std::span(&all, 1);
+  }
   // The runs, and every record packed: a still particle's record is not rewritten until
   // the runs are found again.
   void find_movers() {
