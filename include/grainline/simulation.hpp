@@ -12,6 +12,7 @@
 //   checkpoint.hpp      save and restore the whole state, bit for bit
 //   contact_view.hpp    every contact now (network(), energy, insertion overlaps)
 //   move_allowance.hpp  how far each particle may move before a rebuild (free flight)
+//   rebuild_order.hpp   who leaves at a rebuild, and the spatial sort
 //
 // One step, in the order of LAMMPS `run` with `fix nve/sphere` (SPEC §3a):
 //   initial_integrate  (v += dt/2 f/m, x += dt v, w += dt/2 T/I for velocity Verlet)
@@ -48,6 +49,7 @@
 #include "grainline/engine/move_allowance.hpp"
 #include "grainline/engine/options.hpp"
 #include "grainline/engine/pair_forces.hpp"
+#include "grainline/engine/rebuild_order.hpp"
 #include "grainline/engine/records.hpp"
 #include "grainline/engine/sleep.hpp"
 #include "grainline/engine/stability_guard.hpp"
@@ -55,7 +57,6 @@
 #include "grainline/integrate/movers.hpp"
 #include "grainline/integrate/steppers.hpp"
 #include "grainline/neighbor/cell_list.hpp"
-#include "grainline/neighbor/cell_order.hpp"
 #include "grainline/neighbor/kdtree_search.hpp"
 #include "grainline/network/contact_network.hpp"
 #include "grainline/particles/particle_set.hpp"
@@ -228,18 +229,11 @@ class Simulation {
   /// Throws grainline::Error if dt is above the stable limit of the stiffest contact the
   /// current particles can make; the message gives dt / t_coll and the limit.
   void check_time_step() const {
-    auto check = [&](const Options& o) {
-      engine::check_time_step<D>(
-          p_, law_, walls_.size(), [&](std::size_t k) -> const Law& { return walls_.law(k); }, dt_, o,
-          Stepper::name);
-    };
-    if constexpr (requires { Stepper::k_stability_vs_verlet; }) {  // a stepper less stable than Verlet (Gear)
-      Options o = opt_;
+    Options o = opt_;
+    if constexpr (requires { Stepper::k_stability_vs_verlet; })  // a stepper less stable than Verlet (Gear)
       o.max_dt_fraction_of_limit *= Stepper::k_stability_vs_verlet;
-      check(o);
-    } else {
-      check(opt_);
-    }
+    engine::check_time_step<D>(
+        p_, law_, walls_.size(), [&](std::size_t k) -> const Law& { return walls_.law(k); }, dt_, o, Stepper::name);
   }
 
   // ---------------------------------------------------------------- state
@@ -464,40 +458,21 @@ class Simulation {
 
   // ---- neighbour rebuild with history transfer
   void rebuild() {
-    const std::size_t n0 = p_.size();
-    // 1. periodic wrap; 2. removal of leavers through `remove` bounds.
-    for (auto& xi : p_.x) opt_.domain.wrap(xi);
-    std::vector<std::uint32_t> keep;
-    bool any_removed = false;
-    for (std::size_t i = 0; i < n0; ++i) {
+    // 1. periodic wrap; 2. removal of leavers through `remove` bounds; 3. from time to time
+    // a spatial sort (engine/rebuild_order.hpp).
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+      opt_.domain.wrap(p_.x[i]);
       if (!std::isfinite(p_.x[i].squaredNorm())) blow_up_nan(i);
-      if (!p_.is_fixed(i) && opt_.domain.outside(p_.x[i])) {
-        if (!any_removed) {
-          keep.reserve(n0);
-          for (std::size_t k = 0; k < i; ++k) keep.push_back(static_cast<std::uint32_t>(k));
-          any_removed = true;
-        }
-        ++removed_.total;
-        removed_.mass += p_.mass[i];
-        energy_guard_.reference -= particle_energy(i);
-        removed_energy_ += leaver_energy(i);
-        continue;
-      }
-      if (any_removed) keep.push_back(static_cast<std::uint32_t>(i));
     }
-    // 3. spatial sort from time to time (keeps neighbours close in memory).
     const bool sort_now = opt_.sort_every_rebuilds > 0 && ++rebuilds_since_sort_ >= opt_.sort_every_rebuilds;
-    if (sort_now) {
-      rebuilds_since_sort_ = 0;
-      if (!any_removed) {
-        keep.resize(n0);
-        for (std::size_t k = 0; k < n0; ++k) keep[k] = static_cast<std::uint32_t>(k);
-      }
-      neighbor::sort_by_cell(p_.x, p_.radius, opt_.skin, keep);
-    }
-    if (any_removed || sort_now) {
-      apply_reorder(keep);  // also remaps the histories into the new indexing
-    }
+    if (sort_now) rebuilds_since_sort_ = 0;
+    const auto keep = engine::rebuild_order(p_, opt_.domain, sort_now, opt_.skin, [&](std::size_t i) {
+      ++removed_.total;
+      removed_.mass += p_.mass[i];
+      energy_guard_.reference -= particle_energy(i);
+      removed_energy_ += leaver_energy(i);
+    });
+    if (keep) apply_reorder(*keep);  // also remaps the histories into the new indexing
     // 4. new pair list, histories carried over from the old one (same indexing now).
     neighbor::PairRows& fresh = spare_rows_;  // the list before last: its buffers are reused
     const neighbor::SearchInput<D> in{&p_.x, &p_.radius, &p_.inv_mass, opt_.skin, &opt_.domain};
@@ -563,41 +538,22 @@ class Simulation {
   // ---- forces
   void compute_forces(bool update_history, bool weights_set = false) {
     const std::size_t n = p_.size();
-    if (!weights_set) engine::pack_records(p_, pair_loop_.where, pair_loop_.motion);
-    if (!weights_set)
+    if (!weights_set) {
+      engine::pack_records(p_, pair_loop_.where, pair_loop_.motion);
       for (std::size_t i = 0; i < n; ++i) {
         p_.f[i] = p_.is_fixed(i) ? Vec<D>::Zero() : Vec<D>(p_.mass[i] * opt_.gravity);
         p_.torque[i] = DimTraits<D>::zero_spin();
       }
+    }
     const double dt = update_history ? dt_ : 0.0;
     overlap_ = {};
-    const bool periodic = opt_.domain.any_periodic();
     const bool ledger = opt_.track_energy && update_history;
     const neighbor::ImageShifts<D> shifts(opt_.domain);
     engine::PairPass<D, Law> pass{p_, store_, sleep_, law_, shifts, dt, opt_.max_overlap_fraction, ledger_, overlap_};
-    // Each switch gets its own instantiation, so the hot loop carries no test of an option
-    // that is off (sleep, the ledger, periodic images, one lane).
-    constexpr int simd = lanes::k_width;
-    const bool one_lane = ledger || opt_.batching == ContactBatching::scalar;
-    auto pairs = [&]<bool Periodic, bool Ledger>() -> std::size_t {
-      if constexpr (Ledger) {
-        if (opt_.sleep.enabled) return pair_loop_.template run<Periodic, true, true, 1>(pass);
-        return pair_loop_.template run<Periodic, true, false, 1>(pass);
-      } else if (one_lane) {
-        if (opt_.sleep.enabled) return pair_loop_.template run<Periodic, false, true, 1>(pass);
-        return pair_loop_.template run<Periodic, false, false, 1>(pass);
-      } else {
-        if (opt_.sleep.enabled) return pair_loop_.template run<Periodic, false, true, simd>(pass);
-        return pair_loop_.template run<Periodic, false, false, simd>(pass);
-      }
-    };
-    if (ledger) {
-      contacts_ = periodic ? pairs.template operator()<true, true>() : pairs.template operator()<false, true>();
-      contacts_ += walls_.template forces<true>(p_, dt, opt_.max_overlap_fraction, ledger_, overlap_);
-    } else {
-      contacts_ = periodic ? pairs.template operator()<true, false>() : pairs.template operator()<false, false>();
-      contacts_ += walls_.template forces<false>(p_, dt, opt_.max_overlap_fraction, ledger_, overlap_);
-    }
+    contacts_ = pair_loop_.run(pass, {opt_.domain.any_periodic(), ledger, opt_.sleep.enabled,
+                                      opt_.batching == ContactBatching::scalar});
+    contacts_ += ledger ? walls_.template forces<true>(p_, dt, opt_.max_overlap_fraction, ledger_, overlap_)
+                        : walls_.template forces<false>(p_, dt, opt_.max_overlap_fraction, ledger_, overlap_);
     if (overlap_.worst > opt_.max_overlap_fraction) {
       const bool wall = overlap_.j >= p_.size();
       engine::fail_overlap(clock(), overlap_.worst, opt_.max_overlap_fraction, p_.id[overlap_.i], wall,

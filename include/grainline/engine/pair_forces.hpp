@@ -52,6 +52,14 @@ struct PairPass {
   OverlapWatch& overlap;
 };
 
+/// The options a pass's instantiation depends on.
+struct PassSwitches {
+  bool periodic;  // the domain has a periodic axis (pairs carry an image)
+  bool ledger;    // the dissipation is booked (one contact a batch)
+  bool sleep;     // settled work is skipped (SleepOptions)
+  bool one_lane;  // ContactBatching::scalar
+};
+
 template <int D, class Law>
 class PairForceLoop {
  public:
@@ -66,6 +74,18 @@ class PairForceLoop {
   template <class F>
   void for_each_evaluated(const ContactStore<D, Law>& store, F&& f) const {
     for (std::size_t k = 0; k < slot_count_; ++k) f(pair_at(store, slots_[k]));
+  }
+
+  /// One pass, in the instantiation for `s`: each switch gets its own, so the hot loop
+  /// carries no test of an option that is off.
+  std::size_t run(PairPass<D, Law>& cx, const PassSwitches& s) {
+    constexpr int simd = lanes::k_width;
+    auto with = [&]<bool Periodic>() -> std::size_t {
+      if (s.ledger) return s.sleep ? run<Periodic, true, true, 1>(cx) : run<Periodic, true, false, 1>(cx);
+      if (s.one_lane) return s.sleep ? run<Periodic, false, true, 1>(cx) : run<Periodic, false, false, 1>(cx);
+      return s.sleep ? run<Periodic, false, true, simd>(cx) : run<Periodic, false, false, simd>(cx);
+    };
+    return s.periodic ? with.template operator()<true>() : with.template operator()<false>();
   }
 
   /// One pass over the pair list: adds every pair contact's force and torques to the
