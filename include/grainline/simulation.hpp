@@ -13,6 +13,8 @@
 //   contact_view.hpp    every contact now (network(), energy, insertion overlaps)
 //   move_allowance.hpp  how far each particle may move before a rebuild (free flight)
 //   rebuild_order.hpp   who leaves at a rebuild, and the spatial sort
+//   integration.hpp     the stepper over the particles that move (still ones skipped)
+//   drift_bookkeeping.hpp  after the drift: skin check, weights, the pair loop's records
 //
 // One step, in the order of LAMMPS `run` with `fix nve/sphere` (SPEC §3a):
 //   initial_integrate  (v += dt/2 f/m, x += dt v, w += dt/2 T/I for velocity Verlet)
@@ -46,6 +48,8 @@
 #include "grainline/engine/checkpoint.hpp"
 #include "grainline/engine/contact_store.hpp"
 #include "grainline/engine/contact_view.hpp"
+#include "grainline/engine/drift_bookkeeping.hpp"
+#include "grainline/engine/integration.hpp"
 #include "grainline/engine/move_allowance.hpp"
 #include "grainline/engine/options.hpp"
 #include "grainline/engine/pair_forces.hpp"
@@ -54,7 +58,6 @@
 #include "grainline/engine/sleep.hpp"
 #include "grainline/engine/stability_guard.hpp"
 #include "grainline/engine/wall_contacts.hpp"
-#include "grainline/integrate/movers.hpp"
 #include "grainline/integrate/steppers.hpp"
 #include "grainline/neighbor/cell_list.hpp"
 #include "grainline/neighbor/kdtree_search.hpp"
@@ -204,7 +207,7 @@ class Simulation {
   /// Advances `steps` steps.
   void run(std::uint64_t steps) {
     setup();
-    for (std::uint64_t s = 0; s < steps; ++s) step_once();
+    for (std::uint64_t s = 0; s < steps; ++s) step_once(/*last=*/s + 1 == steps);
   }
 
   /// Advances until stop(*this) is true (checked every `check_every` steps) or max_steps
@@ -214,8 +217,9 @@ class Simulation {
     setup();
     check_every = std::max<std::uint64_t>(1, check_every);
     for (std::uint64_t s = 0; s < max_steps; ++s) {
-      step_once();
-      if ((s + 1) % check_every == 0 && stop(std::as_const(*this))) return true;
+      const bool check = (s + 1) % check_every == 0;
+      step_once(/*last=*/check || s + 1 == max_steps);
+      if (check && stop(std::as_const(*this))) return true;
     }
     return false;
   }
@@ -247,7 +251,7 @@ class Simulation {
   /// which keep contact histories consistent.
   ParticleSet<D>& particles_mut() {
     forces_current_ = false;
-    movers_current_ = false;  // a fixed particle may be set moving, or moved
+    integration_.forget_movers();  // a fixed particle may be set moving, or moved
     edited_ = true;  // checked at the next run(), so a bad edit is blamed on the edit
     return p_;
   }
@@ -373,7 +377,7 @@ class Simulation {
     if (need_rebuild_ || !store_.built) rebuild();
     else if (allowance_.size() != p_.size())  // a restored checkpoint
       allowance_.restore(p_, x_build_, opt_, dt_, cells_, walls_);
-    if (k_stepper_takes_runs && !movers_current_) find_movers();  // after an edit or a restored checkpoint
+    if (integration_.movers_stale()) find_movers();  // after an edit or a restored checkpoint
     if (!forces_current_) compute_forces(false);
   }
 
@@ -387,10 +391,10 @@ class Simulation {
     dt_checked_ = false;  // masses may have changed (positions are caught by the skin check)
   }
 
-  void step_once() {
+  // `last`: the caller looks at the state after this step (the end of a run, a stop check).
+  void step_once(bool last) {
     // The drift, then, for each particle, the skin check, the reset of its force to its
     // weight for the coming evaluation, and the copy the force loop reads.
-    auto* __restrict x = p_.x.data();
     auto* __restrict f = p_.f.data();
     auto* __restrict tq = p_.torque.data();
     const double* __restrict m = p_.mass.data();
@@ -398,53 +402,32 @@ class Simulation {
     const Vec<D> g = opt_.gravity;
     bool past = need_rebuild_;
     if (need_rebuild_) {
-      stepper_.initial_integrate(p_, dt_, [&](std::size_t i) {
+      integration_.initial_all(p_, dt_, [&](std::size_t i) {
         f[i] = (im[i] != 0.0 ? m[i] : 0.0) * g;
         tq[i] = DimTraits<D>::zero_spin();
       });
     } else {
-      const double* __restrict lim = allowance_.squared();
-      const Vec<D>* __restrict xb = x_build_.data();
       pair_loop_.where.resize(p_.size());
       pair_loop_.motion.resize(p_.size());
-      engine::Where<D>* __restrict pk = pair_loop_.where.data();
-      engine::Motion<D>* __restrict mo = pair_loop_.motion.data();
-      const Vec<D>* __restrict v = p_.v.data();
-      const Spin<D>* __restrict w = p_.w.data();
-      const double* __restrict rad = p_.radius.data();
-      auto hook = [&](std::size_t i) {
-        past |= !((x[i] - xb[i]).squaredNorm() <= lim[i]);
-        f[i] = (im[i] != 0.0 ? m[i] : 0.0) * g;
+      engine::DriftBookkeeping<D> hook{p_.x.data(), x_build_.data(), allowance_.squared(), f, tq, m, im,
+                                       p_.v.data(), p_.w.data(), p_.radius.data(), pair_loop_.where.data(),
+                                       pair_loop_.motion.data(), g};
+      // Still particles (fixed, at rest) keep their position and records; their force is
+      // reset for the coming evaluation (what the base feels is read from it).
+      integration_.initial(p_, dt_, hook, [&](std::size_t i) {
+        f[i] = Vec<D>::Zero();
         tq[i] = DimTraits<D>::zero_spin();
-        pk[i] = {x[i], rad[i]};
-        mo[i] = {v[i], rad[i] * w[i]};
-      };
-      if constexpr (k_stepper_takes_runs) {
-        // Still particles (fixed, at rest) keep their position and records; their force
-        // is reset for the coming evaluation (what the base feels is read from it). One
-        // call, so that the compiler inlines the loop and its hook.
-        const integrate::IndexRun all = integrate::all_of(p_);
-        stepper_.initial_integrate(p_, dt_, runs_to_move(all), hook);
-        if (skip_still())
-          integrate::for_each_in(movers_.still, [&](std::size_t i) {
-            f[i] = Vec<D>::Zero();
-            tq[i] = DimTraits<D>::zero_spin();
-          });
-      } else {
-        stepper_.initial_integrate(p_, dt_, hook);
-      }
+      });
+      past = hook.past;
     }
     if (past) rebuild();  // (it also stops on a non-finite position, and packs the records)
     compute_forces(true, /*weights_set=*/true);
     const double gn = opt_.gravity.norm();
     auto evaluated = [&](auto&& visit) { pair_loop_.for_each_evaluated(store_, visit); };
     if (opt_.sleep.enabled) sleep_.hold(p_, opt_.sleep, gn, evaluated);
-    if constexpr (k_stepper_takes_runs) {
-      const integrate::IndexRun all = integrate::all_of(p_);
-      stepper_.final_integrate(p_, dt_, runs_to_move(all));
-    } else {
-      stepper_.final_integrate(p_, dt_);
-    }
+    // When nothing looks at the state before the next step, its drift pass gives this
+    // step's final kick too (engine/integration.hpp).
+    integration_.final(p_, dt_, /*defer=*/!last && !opt_.sleep.enabled && !watched_after(step_ + 1));
     if (opt_.sleep.enabled) sleep_.update(p_, opt_.sleep, dt_, gn, evaluated);
     ++step_;
     time_ += dt_;
@@ -452,6 +435,14 @@ class Simulation {
       energy_guard_.check(p_, energy(), opt_, clock());
     for (auto& o : observers_)
       if (step_ % o.every == 0) o.f(*this);
+  }
+
+  // Whether anything looks at the state after step n (an observer, the energy guard).
+  bool watched_after(std::uint64_t n) const {
+    if (opt_.energy_check_every && n % opt_.energy_check_every == 0) return true;
+    for (const auto& o : observers_)
+      if (n % o.every == 0) return true;
+    return false;
   }
 
   [[noreturn]] void blow_up_nan(std::size_t i) const { engine::fail_non_finite(clock(), p_.id[i]); }
@@ -493,24 +484,10 @@ class Simulation {
     find_movers();  // particles were added, removed or reordered
   }
 
-  // ---- still particles (integrate/movers.hpp)
-  static constexpr bool k_stepper_takes_runs =
-      requires(Stepper s, ParticleSet<D>& p, std::span<const integrate::IndexRun> r) { s.final_integrate(p, 0.0, r); };
-  // Whether this step may leave the still particles alone: the stepper takes runs, and
-  // the runs and the still particles' records are current (particles_mut() may have
-  // changed anything since they were found).
-  bool skip_still() const { return k_stepper_takes_runs && movers_current_; }
-  // What the stepper moves this step: the movers' runs, or `all` (the one run of everyone).
-  std::span<const integrate::IndexRun> runs_to_move(const integrate::IndexRun& all) const {
-    return skip_still() ? std::span<const integrate::IndexRun>(movers_.moving) : std::span(&all, 1);
-  }
-  // The runs, and every record packed: a still particle's record is not rewritten until
-  // the runs are found again.
+  // The runs of movers (engine/integration.hpp), and every record packed: a still
+  // particle's record is not rewritten until the runs are found again.
   void find_movers() {
-    if constexpr (k_stepper_takes_runs) {
-      movers_.find(p_);
-      movers_current_ = true;
-    }
+    integration_.find_movers(p_);
     engine::pack_records(p_, pair_loop_.where, pair_loop_.motion);
   }
 
@@ -522,7 +499,7 @@ class Simulation {
     std::vector<std::int64_t> new_of(n_old, -1);
     for (std::size_t k = 0; k < keep.size(); ++k) new_of[keep[k]] = static_cast<std::int64_t>(k);
     p_.reorder(keep);
-    if constexpr (requires { stepper_.reorder(keep); }) stepper_.reorder(keep);  // per-particle stepper state (Gear)
+    if constexpr (requires { integration_.stepper.reorder(keep); }) integration_.stepper.reorder(keep);  // per-particle stepper state (Gear)
     sleep_.reorder(keep);
     walls_.reorder(keep);
     if (!store_.built) return;
@@ -564,7 +541,7 @@ class Simulation {
 
   Law law_;
   Options opt_;
-  Stepper stepper_{};
+  engine::Integration<D, Stepper> integration_;  // the stepper over the particles that move
   double dt_ = 0;
   double time_ = 0;
   std::uint64_t step_ = 0;
@@ -579,8 +556,6 @@ class Simulation {
   std::vector<Vec<D>> x_build_;  // positions at the last rebuild (the skin check)
   neighbor::PairRows spare_rows_;  // the previous pair list, refilled by the next rebuild
   engine::MoveAllowance<D> allowance_;  // per particle: how far it may move before a rebuild
-  integrate::Movers movers_;  // runs of particles the stepper moves, and of still ones
-  bool movers_current_ = false;
   neighbor::CellList<D> cells_;
   neighbor::KdTreeSearch<D> kdtree_;
   bool need_rebuild_ = true;

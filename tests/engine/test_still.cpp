@@ -1,9 +1,12 @@
-// Still particles (integrate/movers.hpp): the steppers leave out the particles that are
-// fixed and at rest (a pile's base), which no kick or drift changes. Checked against the
-// same stepper offering only the whole-set calls, so that the simulation moves every
-// particle: on grains poured onto a fixed rough base, in several runs with rebuilds and
-// cell sorts, both give the same bits (tolerance zero: skipping must be exact), and the
-// base's forces, which the base-stress profiles are read from, are the same too.
+// The stepper over the particles that move (engine/integration.hpp). Still particles
+// (integrate/movers.hpp): the steppers leave out the particles that are fixed and at rest
+// (a pile's base), which no kick or drift changes. The fused kick: a step's final half kick
+// is done in the next step's drift pass when nothing looks at the state in between.
+// Both are checked against the same stepper offering only the whole-set calls, so that the
+// simulation moves every particle in two passes a step: on grains poured onto a fixed
+// rough base, in several runs with rebuilds and cell sorts, both give the same bits
+// (tolerance zero: both savings must be exact), and the base's forces, which the
+// base-stress profiles are read from, are the same too.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -153,4 +156,47 @@ TEST_CASE("still particles: a base grain set moving through particles_mut() move
       CHECK(skip.particles().x[q][0] == x0[0]);
     }
   CHECK(found);
+}
+
+TEST_CASE_TEMPLATE("fused kick: what an observer, a stop check and the end of a run see is the state of two passes a step",
+                   C, Case<2, integrate::VelocityVerlet>, Case<3, integrate::VelocityVerlet>,
+                   Case<2, integrate::SymplecticEuler>) {
+  // Between observed steps the final kick waits for the next drift pass; at an observer's
+  // step, the energy guard's, a run_until check and the last step of a run it may not. An
+  // observer every 7 steps records the kinetic energy and a velocity: the sequences must
+  // equal those of the unfused stepper bit for bit (a pending kick would show as a
+  // missing half kick of gravity), and so must the state after each run.
+  constexpr int D = C::dim;
+  using S = typename C::stepper;
+  auto fused = pour_on_base<D, S>();
+  auto plain = pour_on_base<D, EveryParticle<S>>();
+  std::vector<double> seen_fused, seen_plain;
+  fused.add_observer(7, [&](auto& s) {
+    seen_fused.push_back(s.kinetic_energy());
+    seen_fused.push_back(s.particles().v.back()[D - 1]);
+  });
+  plain.add_observer(7, [&](auto& s) {
+    seen_plain.push_back(s.kinetic_energy());
+    seen_plain.push_back(s.particles().v.back()[D - 1]);
+  });
+  fused.run(4001);
+  plain.run(4001);
+  check_same_bits(fused, plain);
+  CHECK(seen_fused.size() == 2 * 571);
+  CHECK(seen_fused == seen_plain);
+  // run_until: the state the predicate sees (every 250 steps) is whole.
+  std::vector<double> ke_fused, ke_plain;
+  auto settled_fused = [&](const auto& s) {
+    ke_fused.push_back(s.kinetic_energy());
+    return ke_fused.back() < 1e-9;
+  };
+  auto settled_plain = [&](const auto& s) {
+    ke_plain.push_back(s.kinetic_energy());
+    return ke_plain.back() < 1e-9;
+  };
+  fused.run_until(settled_fused, 3000, 250);
+  plain.run_until(settled_plain, 3000, 250);
+  CHECK(ke_fused.size() == 12);
+  CHECK(ke_fused == ke_plain);
+  check_same_bits(fused, plain);
 }

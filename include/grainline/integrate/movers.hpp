@@ -31,6 +31,11 @@ struct Movers {
            DimTraits<D>::spin_norm2(p.w[i]) == 0.0;
   }
 
+  /// A still run shorter than this is moved with its neighbours (moving a still particle
+  /// changes none of its bits): a run boundary costs more than a few particles. (A
+  /// cell-sorted pile's base is interleaved with the lowest grains: one run each.)
+  static constexpr std::uint32_t k_min_still_run = 8;
+
   template <int D>
   void find(const ParticleSet<D>& p) {
     moving.clear();
@@ -40,17 +45,23 @@ struct Movers {
       const bool s = is_still(p, b);
       std::uint32_t e = b + 1;
       while (e < n && is_still(p, e) == s) ++e;
-      (s ? still : moving).push_back({b, e});
+      if (s && e - b >= k_min_still_run) still.push_back({b, e});
+      else if (!moving.empty() && moving.back()[1] == b) moving.back()[1] = e;  // joins the run before
+      else moving.push_back({b, e});
       b = e;
     }
   }
 };
 
-/// Calls f(i) for every index of the runs, in order.
+/// Calls f(i) for every index of the runs, in order; or f.run(begin, end) for each run,
+/// when f has it (a hook that does several particles at a time).
 template <class F>
 inline void for_each_in(std::span<const IndexRun> runs, F&& f) {
-  for (const IndexRun r : runs)  // (by value: stores through f cannot move the bounds)
-    for (std::size_t i = r[0], e = r[1]; i < e; ++i) f(i);
+  for (const IndexRun r : runs) {  // (by value: stores through f cannot move the bounds)
+    if constexpr (requires { f.run(std::size_t{}, std::size_t{}); }) f.run(r[0], r[1]);
+    else
+      for (std::size_t i = r[0], e = r[1]; i < e; ++i) f(i);
+  }
 }
 
 }  // namespace grainline::integrate

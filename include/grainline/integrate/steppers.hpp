@@ -5,6 +5,10 @@
 #include <concepts>
 #include <span>
 
+#if defined(__AVX2__)
+#include <immintrin.h>
+#endif
+
 #include "grainline/integrate/movers.hpp"
 #include "grainline/particles/particle_set.hpp"
 
@@ -97,6 +101,64 @@ struct VelocityVerlet {
   void final_integrate(ParticleSet<D>& p, double dt, std::span<const IndexRun> runs) const {
     kick(p, 0.5 * dt, runs);
   }
+  /// final_integrate of the last step and initial_integrate of this one in one pass over
+  /// the particles, for a step after which nothing looked at the state. The same
+  /// operations in the same order as the two calls, so the same bits; one pass less
+  /// through memory (the two half kicks read the same force).
+  template <int D, class Hook>
+  void final_then_initial(ParticleSet<D>& p, double dt, std::span<const IndexRun> runs, Hook&& after) const {
+    const double h = 0.5 * dt;
+    auto* __restrict x = p.x.data();
+    auto* __restrict v = p.v.data();
+    auto* __restrict w = p.w.data();
+    const auto* __restrict f = p.f.data();
+    const auto* __restrict t = p.torque.data();
+    const double* __restrict im = p.inv_mass.data();
+    const double* __restrict ii = p.inv_inertia.data();
+    for (const IndexRun r : runs) {
+      std::size_t i = r[0];
+#if defined(__AVX2__)
+      if constexpr (D == 2)  // (a Vec2 is two contiguous doubles)
+        i = kick_kick_drift_2d_avx2(h, dt, r[0], r[1], reinterpret_cast<double*>(x), reinterpret_cast<double*>(v), w,
+                                    reinterpret_cast<const double*>(f), t, im, ii);
+#endif
+      for (const std::size_t e = r[1]; i < e; ++i) {
+        const Vec<D> dv = (h * im[i]) * f[i];
+        v[i] += dv;  // the last step's final half kick
+        v[i] += dv;  // this step's initial one
+        x[i] += dt * v[i];
+        const Spin<D> dw = (h * ii[i]) * t[i];
+        w[i] += dw;
+        w[i] += dw;
+      }
+    }
+    for_each_in(runs, after);
+  }
+
+ private:
+#if defined(__AVX2__)
+  // final_then_initial's loop for 2D particles b .. e-1, two a turn (lanes x_i, y_i, x_j,
+  // y_j); the same operations as the scalar loop. Returns where the scalar tail starts.
+  static std::size_t kick_kick_drift_2d_avx2(double h, double dt, std::size_t b, std::size_t e, double* __restrict x,
+                                             double* __restrict v, double* __restrict w, const double* __restrict f,
+                                             const double* __restrict t, const double* __restrict im,
+                                             const double* __restrict ii) {
+    const __m128d H = _mm_set1_pd(h);
+    const __m256d DT = _mm256_set1_pd(dt);
+    std::size_t i = b;
+    for (; i + 2 <= e; i += 2) {
+      const __m128d him = _mm_mul_pd(H, _mm_loadu_pd(im + i));
+      const __m256d dv = _mm256_mul_pd(_mm256_permute4x64_pd(_mm256_castpd128_pd256(him), 0b01010000),
+                                       _mm256_loadu_pd(f + 2 * i));
+      const __m256d vi = _mm256_add_pd(_mm256_add_pd(_mm256_loadu_pd(v + 2 * i), dv), dv);
+      _mm256_storeu_pd(v + 2 * i, vi);
+      _mm256_storeu_pd(x + 2 * i, _mm256_add_pd(_mm256_loadu_pd(x + 2 * i), _mm256_mul_pd(DT, vi)));
+      const __m128d dw = _mm_mul_pd(_mm_mul_pd(H, _mm_loadu_pd(ii + i)), _mm_loadu_pd(t + i));
+      _mm_storeu_pd(w + i, _mm_add_pd(_mm_add_pd(_mm_loadu_pd(w + i), dw), dw));
+    }
+    return i;
+  }
+#endif
 };
 
 /// Symplectic (semi-implicit) Euler: x(n+1) = x(n) + dt v(n), then
@@ -125,6 +187,16 @@ struct SymplecticEuler {
   template <int D>
   void final_integrate(ParticleSet<D>& p, double dt, std::span<const IndexRun> runs) const {
     kick(p, dt, runs);
+  }
+  /// The last step's kick and this step's drift in one pass (same bits as the two calls).
+  template <int D, class Hook>
+  void final_then_initial(ParticleSet<D>& p, double dt, std::span<const IndexRun> runs, Hook&& after) const {
+    for_each_in(runs, [&](std::size_t i) {
+      p.v[i] += (dt * p.inv_mass[i]) * p.f[i];
+      p.w[i] += (dt * p.inv_inertia[i]) * p.torque[i];
+      p.x[i] += dt * p.v[i];
+      after(i);
+    });
   }
 };
 
