@@ -2,14 +2,16 @@
 // (integrate/movers.hpp): the steppers leave out the particles that are fixed and at rest
 // (a pile's base), which no kick or drift changes. The fused kick: a step's final half kick
 // is done in the next step's drift pass when nothing looks at the state in between.
-// Both are checked against the same stepper offering only the whole-set calls, so that the
-// simulation moves every particle in two passes a step: on grains poured onto a fixed
+// Both, and the 2D vector paths of the drift pass, are checked against the same stepper
+// written out as plain scalar loops, so that the simulation moves every particle in two
+// passes a step, one particle at a time: on grains poured onto a fixed
 // rough base, in several runs with rebuilds and cell sorts, both give the same bits
 // (tolerance zero: both savings must be exact), and the base's forces, which the
 // base-stress profiles are read from, are the same too.
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <type_traits>
 #include <vector>
 
 #include "grainline/simulation.hpp"
@@ -20,19 +22,35 @@ namespace {
 
 constexpr double k_d = 0.01;
 
-// Stepper S without its index-run overloads: the simulation cannot skip anyone.
+// Stepper S written out as plain scalar loops over every particle: the simulation can
+// neither skip the still particles, nor fuse the kicks, nor take a vector path (the hook
+// is called one particle at a time).
 template <class S>
 struct EveryParticle {
   static constexpr const char* name = "every particle";
   static constexpr int order = S::order;
   static constexpr double kick_after_drift = S::kick_after_drift;
+  static constexpr bool verlet = std::is_same_v<S, integrate::VelocityVerlet>;
   template <int D, class Hook = integrate::NoHook>
   void initial_integrate(ParticleSet<D>& p, double dt, Hook&& after = {}) const {
-    S{}.initial_integrate(p, dt, after);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if constexpr (verlet) {
+        p.v[i] += (0.5 * dt * p.inv_mass[i]) * p.f[i];
+        p.x[i] += dt * p.v[i];
+        p.w[i] += (0.5 * dt * p.inv_inertia[i]) * p.torque[i];
+      } else {
+        p.x[i] += dt * p.v[i];
+      }
+    }
+    for (std::size_t i = 0; i < p.size(); ++i) after(i);
   }
   template <int D>
   void final_integrate(ParticleSet<D>& p, double dt) const {
-    S{}.final_integrate(p, dt);
+    const double h = verlet ? 0.5 * dt : dt;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      p.v[i] += (h * p.inv_mass[i]) * p.f[i];
+      p.w[i] += (h * p.inv_inertia[i]) * p.torque[i];
+    }
   }
 };
 

@@ -73,25 +73,7 @@ struct VelocityVerlet {
   /// Only the particles of the runs (Movers: the others are fixed and at rest).
   template <int D, class Hook = NoHook>
   void initial_integrate(ParticleSet<D>& p, double dt, std::span<const IndexRun> runs, Hook&& after) const {
-    const double h = 0.5 * dt;
-    // Raw restrict pointers: through the vectors the compiler reloads every base pointer
-    // after each store (measured: ~10 % of this loop's instructions).
-    auto* __restrict x = p.x.data();
-    auto* __restrict v = p.v.data();
-    auto* __restrict w = p.w.data();
-    const auto* __restrict f = p.f.data();
-    const auto* __restrict t = p.torque.data();
-    const double* __restrict im = p.inv_mass.data();
-    const double* __restrict ii = p.inv_inertia.data();
-    for (const IndexRun r : runs)
-      for (std::size_t i = r[0], e = r[1]; i < e; ++i) {
-        v[i] += (h * im[i]) * f[i];
-        x[i] += dt * v[i];
-        w[i] += (h * ii[i]) * t[i];
-      }
-    // The bookkeeping in a loop of its own: the integration loop stays short (measured:
-    // 0.5-0.7 % fewer instructions than calling the hook in it).
-    for_each_in(runs, after);
+    drift_pass</*final_kick_first=*/false>(p, dt, runs, after);
   }
   template <int D>
   void final_integrate(ParticleSet<D>& p, double dt) const {
@@ -107,7 +89,17 @@ struct VelocityVerlet {
   /// through memory (the two half kicks read the same force).
   template <int D, class Hook>
   void final_then_initial(ParticleSet<D>& p, double dt, std::span<const IndexRun> runs, Hook&& after) const {
+    drift_pass</*final_kick_first=*/true>(p, dt, runs, after);
+  }
+
+ private:
+  // v += h F/m (twice with final_kick_first: the last step's final half kick, then this
+  // step's initial one), x += dt v, w += h T/I likewise; then after(i) for each particle.
+  template <bool final_kick_first, int D, class Hook>
+  static void drift_pass(ParticleSet<D>& p, double dt, std::span<const IndexRun> runs, Hook&& after) {
     const double h = 0.5 * dt;
+    // Raw restrict pointers: through the vectors the compiler reloads every base pointer
+    // after each store (measured: ~10 % of this loop's instructions).
     auto* __restrict x = p.x.data();
     auto* __restrict v = p.v.data();
     auto* __restrict w = p.w.data();
@@ -119,27 +111,31 @@ struct VelocityVerlet {
       std::size_t i = r[0];
 #if defined(__AVX2__)
       if constexpr (D == 2)  // (a Vec2 is two contiguous doubles)
-        i = kick_kick_drift_2d_avx2(h, dt, r[0], r[1], reinterpret_cast<double*>(x), reinterpret_cast<double*>(v), w,
-                                    reinterpret_cast<const double*>(f), t, im, ii);
+        i = drift_pass_2d_avx2<final_kick_first>(h, dt, r[0], r[1], reinterpret_cast<double*>(x),
+                                                 reinterpret_cast<double*>(v), w, reinterpret_cast<const double*>(f),
+                                                 t, im, ii);
 #endif
       for (const std::size_t e = r[1]; i < e; ++i) {
         const Vec<D> dv = (h * im[i]) * f[i];
-        v[i] += dv;  // the last step's final half kick
-        v[i] += dv;  // this step's initial one
+        if constexpr (final_kick_first) v[i] += dv;
+        v[i] += dv;
         x[i] += dt * v[i];
         const Spin<D> dw = (h * ii[i]) * t[i];
-        w[i] += dw;
+        if constexpr (final_kick_first) w[i] += dw;
         w[i] += dw;
       }
     }
+    // The bookkeeping in a loop of its own: the integration loop stays short (measured:
+    // 0.5-0.7 % fewer instructions than calling the hook in it, and again with the fused
+    // kick).
     for_each_in(runs, after);
   }
 
- private:
 #if defined(__AVX2__)
-  // final_then_initial's loop for 2D particles b .. e-1, two a turn (lanes x_i, y_i, x_j,
-  // y_j); the same operations as the scalar loop. Returns where the scalar tail starts.
-  static std::size_t kick_kick_drift_2d_avx2(double h, double dt, std::size_t b, std::size_t e, double* __restrict x,
+  // drift_pass's loop for 2D particles b .. e-1, two a turn (lanes x_i, y_i, x_j, y_j);
+  // the same operations as the scalar loop. Returns where the scalar tail starts.
+  template <bool final_kick_first>
+  static std::size_t drift_pass_2d_avx2(double h, double dt, std::size_t b, std::size_t e, double* __restrict x,
                                              double* __restrict v, double* __restrict w, const double* __restrict f,
                                              const double* __restrict t, const double* __restrict im,
                                              const double* __restrict ii) {
@@ -150,11 +146,15 @@ struct VelocityVerlet {
       const __m128d him = _mm_mul_pd(H, _mm_loadu_pd(im + i));
       const __m256d dv = _mm256_mul_pd(_mm256_permute4x64_pd(_mm256_castpd128_pd256(him), 0b01010000),
                                        _mm256_loadu_pd(f + 2 * i));
-      const __m256d vi = _mm256_add_pd(_mm256_add_pd(_mm256_loadu_pd(v + 2 * i), dv), dv);
+      __m256d vi = _mm256_loadu_pd(v + 2 * i);
+      if constexpr (final_kick_first) vi = _mm256_add_pd(vi, dv);
+      vi = _mm256_add_pd(vi, dv);
       _mm256_storeu_pd(v + 2 * i, vi);
       _mm256_storeu_pd(x + 2 * i, _mm256_add_pd(_mm256_loadu_pd(x + 2 * i), _mm256_mul_pd(DT, vi)));
       const __m128d dw = _mm_mul_pd(_mm_mul_pd(H, _mm_loadu_pd(ii + i)), _mm_loadu_pd(t + i));
-      _mm_storeu_pd(w + i, _mm_add_pd(_mm_add_pd(_mm_loadu_pd(w + i), dw), dw));
+      __m128d wi = _mm_loadu_pd(w + i);
+      if constexpr (final_kick_first) wi = _mm_add_pd(wi, dw);
+      _mm_storeu_pd(w + i, _mm_add_pd(wi, dw));
     }
     return i;
   }
