@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # A small set of fast tests (the checkpoint loader, its untrusted-input checks, the still
-# particles, the io readers and writers) built with -fsanitize=address,undefined and run: a
+# particles and the fused kick, the vector drift bookkeeping, the io readers and writers) built with -fsanitize=address,undefined and run: a
 # heap or stack overflow, a use after free, a leak or undefined behaviour fails them, even where
 # the Release build happens to pass.
 #
@@ -24,7 +24,7 @@ if ! command -v "$cxx" >/dev/null; then
 fi
 jobs=${SAN_JOBS:-$(nproc)}
 targets=(engine_test_checkpoint engine_test_checkpoint_untrusted
-         engine_test_still io_test_binary io_test_replace_file io_test_lammps_dump io_test_csv_vtk
+         engine_test_still engine_test_drift_bookkeeping io_test_binary io_test_replace_file io_test_lammps_dump io_test_csv_vtk
          io_test_contacts_csv io_test_lammps_deck)
 flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
 # -O1: the sanitized code stays fast enough for the physics the checkpoint tests run.
@@ -37,4 +37,4 @@ cmake --build "$build" -j"$jobs" --target grainline_test_set
 # halt_on_error: the first report fails the test; a UBSan report prints its stack.
 export ASAN_OPTIONS=${ASAN_OPTIONS:-halt_on_error=1:detect_leaks=1:abort_on_error=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
-ctest --test-dir "$build" -j"$jobs" --output-on-failure --timeout 600 -R '^(engine/checkpoint|io/)'
+ctest --test-dir "$build" -j"$jobs" --output-on-failure --timeout 600 -R '^(engine/(checkpoint|still particles|fused kick|drift bookkeeping)|io/)'
