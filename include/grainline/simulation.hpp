@@ -403,7 +403,7 @@ class Simulation {
     bool past = need_rebuild_;
     if (need_rebuild_) {
       integration_.initial_all(p_, dt_, [&](std::size_t i) {
-        f[i] = (im[i] != 0.0 ? m[i] : 0.0) * g;
+        f[i] = engine::weight<D>(m[i], im[i], g);
         tq[i] = DimTraits<D>::zero_spin();
       });
     } else {
@@ -518,7 +518,7 @@ class Simulation {
     if (!weights_set) {
       engine::pack_records(p_, pair_loop_.where, pair_loop_.motion);
       for (std::size_t i = 0; i < n; ++i) {
-        p_.f[i] = p_.is_fixed(i) ? Vec<D>::Zero() : Vec<D>(p_.mass[i] * opt_.gravity);
+        p_.f[i] = engine::weight<D>(p_.mass[i], p_.inv_mass[i], opt_.gravity);
         p_.torque[i] = DimTraits<D>::zero_spin();
       }
     }

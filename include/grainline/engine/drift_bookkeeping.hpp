@@ -20,6 +20,13 @@
 
 namespace grainline::engine {
 
+/// The force a particle starts an evaluation with: its weight m g, or +0 when fixed
+/// (1/m = 0: the bits of a still particle's reset).
+template <int D>
+inline Vec<D> weight(double m, double inv_m, const Vec<D>& g) {
+  return inv_m != 0.0 ? Vec<D>(m * g) : Vec<D>::Zero();
+}
+
 template <int D>
 struct DriftBookkeeping {
   const Vec<D>* x;
@@ -61,7 +68,7 @@ struct DriftBookkeeping {
     bool moved = false;
     for (std::size_t i = b; i < e; ++i) {
       moved |= !((xs[i] - xb[i]).squaredNorm() <= lim[i]);
-      fs[i] = im[i] != 0.0 ? Vec<D>(m[i] * g) : Vec<D>::Zero();
+      fs[i] = weight<D>(m[i], im[i], g);
       tq[i] = DimTraits<D>::zero_spin();
       pk[i] = {xs[i], rad[i]};
       mo[i] = {vs[i], rad[i] * ws[i]};
