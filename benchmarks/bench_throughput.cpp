@@ -24,6 +24,7 @@ struct Args {
   double skin_dp = 0.1;
   int sort_every = 50;
   int tile = 1;  // box3d: the periodic box repeated tile x tile times in x and y (the N sweep)
+  long prefetch_from = -1;  // SimulationOptions::prefetch_from_particles; -1: the default
   std::string write_dump;  // the final state as a dump this program reads (a settled box to tile)
   bool header = false;
 };
@@ -75,6 +76,7 @@ int run(const Args& a) {
   o.skin = a.skin_dp * 0.01;
   o.neighbor = a.neighbor == "kdtree" ? NeighborMethod::kd_tree : NeighborMethod::cell_list;
   o.sort_every_rebuilds = static_cast<std::uint32_t>(a.sort_every);
+  if (a.prefetch_from >= 0) o.prefetch_from_particles = static_cast<std::size_t>(a.prefetch_from);
   o.check_insertion_overlap = false;  // a settled pile overlaps by its load
   const bool is_data = a.input.size() > 5 && a.input.substr(a.input.size() - 5) == ".data";
   auto st = is_data ? bench::read_lammps_data(a.input) : bench::read_lammps_dump(a.input);
@@ -144,10 +146,12 @@ static int main_body(int argc, char** argv) {
     else if (k == "--sort-every") a.sort_every = static_cast<int>(program::parse_integer(k, val(), 0, 1000000000));
     else if (k == "--tile") a.tile = static_cast<int>(program::parse_integer(k, val(), 1, 100));
     else if (k == "--write-dump") a.write_dump = val();
+    else if (k == "--prefetch-from") a.prefetch_from = static_cast<long>(program::parse_integer(k, val(), 0, 1000000000000));
     else if (k == "--header") a.header = true;
     else if (k == "--help" || k == "-h") {
       std::printf("usage: bench_throughput --scene pile2d|box3d --input FILE [--steps N] [--neighbor cell|kdtree]\n"
-                  "                        [--skin-dp 0.1] [--sort-every 50] [--tile 1] [--write-dump FILE] [--header]\n");
+                  "                        [--skin-dp 0.1] [--sort-every 50] [--tile 1] [--prefetch-from N]\n"
+                  "                        [--write-dump FILE] [--header]\n");
       return 0;
     } else {
       program::usage_fail("unknown option ", k, " (see --help)");

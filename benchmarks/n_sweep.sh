@@ -4,8 +4,11 @@
 # at about 1e3, 1e4, 1e5 and 1e6 spheres, one thread. The 1e3 box (8 x 8 x 16 lattice) and
 # the 1e4 box (24 x 24 x 18) are dropped and settled (120 000 steps, 0.61 s) by
 # bench_throughput; the larger ones are the settled 1e4 box repeated 3 x 3 and 10 x 10 in x
-# and y (the same packing, larger; tangential histories start from zero). Each size is timed
-# --repeats times, interleaved, and the best kept.
+# and y (the same packing, larger; tangential histories start from zero), and 4 x 4 and
+# 5 x 5 between them. Each size is timed --repeats times, interleaved, and the best kept;
+# with AB_PREFETCH=1 each run is paired with one with SimulationOptions::
+# prefetch_from_particles out of reach (variant no-prefetch; the table and the chart show
+# the default, the chart the other variant as its own line).
 #   benchmarks/n_sweep.sh [BUILD] [REPEATS]       (default build, 3)
 # Writes docs/performance/n_sweep_<date>.csv; scripts/plot_n_sweep.py charts it.
 set -euo pipefail
@@ -27,16 +30,23 @@ settle() {  # name nx ny nz
 }
 settle small 8 8 16
 settle box 24 24 18
-echo "date,load_1min,label,tile,particles,steps,seconds,particle_steps_per_s,rebuilds,contacts,repeat" > "$out"
+echo "date,load_1min,label,tile,particles,steps,seconds,particle_steps_per_s,rebuilds,contacts,repeat,variant" > "$out"
 # label input tile steps (about 2e8 particle-steps each, at least 100 steps)
-cases=("1e3 small 1 100000" "1e4 box 1 10000" "1e5 box 3 1200" "1e6 box 10 120")
+cases=("1e3 small 1 100000" "1e4 box 1 10000" "1e5 box 3 1200" "1.7e5 box 4 700" "2.6e5 box 5 450"
+       "1e6 box 10 120")
+variants=(default)
+[ "${AB_PREFETCH:-0}" = 1 ] && variants+=(no-prefetch)
 for r in $(seq 1 "$repeats"); do
   for c in "${cases[@]}"; do
     set -- $c
-    line=$("$bench" --scene box3d --input "$work/$2_settled.dump" --tile "$3" --steps "$4")
-    IFS=, read -r _ _ _ n steps secs ps rebuilds contacts _ _ <<< "$line"
-    echo "$(date -u +%FT%H:%M),$(cut -d' ' -f1 /proc/loadavg),$1,$3,$n,$steps,$secs,$ps,$rebuilds,$contacts,$r" >> "$out"
-    echo "N=$n: $ps particle-steps/s (repeat $r)" >&2
+    for v in "${variants[@]}"; do
+      extra=()
+      [ "$v" = no-prefetch ] && extra=(--prefetch-from 1000000000000)
+      line=$("$bench" --scene box3d --input "$work/$2_settled.dump" --tile "$3" --steps "$4" "${extra[@]}")
+      IFS=, read -r _ _ _ n steps secs ps rebuilds contacts _ _ <<< "$line"
+      echo "$(date -u +%FT%H:%M),$(cut -d' ' -f1 /proc/loadavg),$1,$3,$n,$steps,$secs,$ps,$rebuilds,$contacts,$r,$v" >> "$out"
+      echo "N=$n $v: $ps particle-steps/s (repeat $r)" >&2
+    done
   done
 done
 "$py" - "$out" <<'PY'
@@ -44,13 +54,15 @@ import csv, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
 best = {}
 for r in rows:
-    k = r["label"]
+    k = (r["label"], r.get("variant", "default"))
     if k not in best or float(r["particle_steps_per_s"]) > float(best[k]["particle_steps_per_s"]):
         best[k] = r
-ref = float(best["1e4"]["particle_steps_per_s"])
-print(f"{'N':>9} {'particle-steps/s':>17} {'vs 1e4 box':>10}")
-for k in ("1e3", "1e4", "1e5", "1e6"):
-    if k in best:
-        v = float(best[k]["particle_steps_per_s"])
-        print(f"{best[k]['particles']:>9} {v:17.3e} {v / ref:10.2f}")
+ref = float(best[("1e4", "default")]["particle_steps_per_s"])
+print(f"{'N':>9} {'particle-steps/s':>17} {'vs 1e4 box':>10} {'no prefetch':>12}")
+for k in ("1e3", "1e4", "1e5", "1.7e5", "2.6e5", "1e6"):
+    if (k, "default") in best:
+        v = float(best[(k, "default")]["particle_steps_per_s"])
+        off = best.get((k, "no-prefetch"))
+        off_s = f"{float(off['particle_steps_per_s']):12.3e}" if off else f"{'':>12}"
+        print(f"{best[(k, 'default')]['particles']:>9} {v:17.3e} {v / ref:10.2f} {off_s}")
 PY

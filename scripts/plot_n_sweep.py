@@ -14,7 +14,15 @@ except ImportError:
 
 path = sys.argv[1]
 out = sys.argv[2] if len(sys.argv) > 2 else path.rsplit(".", 1)[0] + ".png"
-rows = list(csv.DictReader(open(path)))
+# The default runs; n_sweep.sh with AB_PREFETCH=1 also writes runs with the prefetch off,
+# drawn as their own line.
+every = list(csv.DictReader(open(path)))
+rows = [r for r in every if r.get("variant", "default") == "default"]
+off = {}
+for r in every:
+    if r.get("variant") == "no-prefetch":
+        k = int(r["particles"])
+        off[k] = max(off.get(k, 0), float(r["particle_steps_per_s"]))
 n = [int(r["particles"]) for r in rows]
 ps = [float(r["particle_steps_per_s"]) for r in rows]
 best = {}
@@ -25,6 +33,9 @@ ref = best[min(ks, key=lambda k: abs(k - 1e4))]
 fig, ax = plt.subplots(figsize=(6, 4))
 ax.scatter(n, ps, s=10, color="0.6", label="every repeat")
 ax.plot(ks, [best[k] for k in ks], "o-", color="tab:blue", label="best")
+if off:
+    ko = sorted(off)
+    ax.plot(ko, [off[k] for k in ko], "s--", color="tab:orange", label="best, prefetch off")
 ax.axhspan(0.7 * ref, 1.3 * ref, color="tab:green", alpha=0.15, label="1e4 box +-30 %")
 ax.set_xscale("log")
 ax.set_ylim(0, None)

@@ -528,7 +528,8 @@ class Simulation {
     const neighbor::ImageShifts<D> shifts(opt_.domain);
     engine::PairPass<D, Law> pass{p_, store_, sleep_, law_, shifts, dt, opt_.max_overlap_fraction, ledger_, overlap_};
     contacts_ = pair_loop_.run(pass, {opt_.domain.any_periodic(), ledger, opt_.sleep.enabled,
-                                      opt_.batching == ContactBatching::scalar});
+                                      opt_.batching == ContactBatching::scalar,
+                                      p_.size() >= opt_.prefetch_from_particles});
     contacts_ += ledger ? walls_.template forces<true>(p_, dt, opt_.max_overlap_fraction, ledger_, overlap_)
                         : walls_.template forces<false>(p_, dt, opt_.max_overlap_fraction, ledger_, overlap_);
     if (overlap_.worst > opt_.max_overlap_fraction) {

@@ -3,7 +3,11 @@
 // with the energy ledger on, they are evaluated one contact at a time in plain doubles. Both must be the same arithmetic, so
 // the same trajectory to the last bit: any slip in the gather or the write-back (a lane
 // mixed up, a shift, a torque sign, a history written to the wrong pair) shows here.
+// The prefetch of each contact's data ahead (SimulationOptions::prefetch_from_particles,
+// off below 64 000 particles, forced on here) must change nothing either.
 #include <doctest/doctest.h>
+
+#include <type_traits>
 
 #include "../support/scenes.hpp"
 
@@ -14,13 +18,14 @@ namespace {
 // A dense, jostling polydisperse gas in a box (walls) or, with `periodic`, in a box
 // periodic along every axis but the vertical, run long enough for contacts to load,
 // slide and open.
-enum class Path { simd, scalar, ledger };
+enum class Path { simd, scalar, ledger, prefetch };
 
 template <int D, class Law>
 std::vector<Vec<D>> run(const contact::ContactParams& p, Path path, bool periodic) {
   SimulationOptions<D> o;
   o.track_energy = path == Path::ledger;
   o.batching = path == Path::scalar ? ContactBatching::scalar : ContactBatching::simd;
+  if (path == Path::prefetch) o.prefetch_from_particles = 0;
   const int n = D == 2 ? 16 : 7;
   const double L = n * 1.3 * 0.01;
   if (periodic) {
@@ -37,6 +42,9 @@ std::vector<Vec<D>> run(const contact::ContactParams& p, Path path, bool periodi
   // The comparison is about contacts: dozens at the end (full and part-filled batches),
   // thousands made and broken on the way down.
   CHECK(sim.contact_count() > 15u);
+  // Prefetching starts 32 contacts ahead of the batch: the Hooke runs end with enough
+  // contacts that it ran (the stiffer Hertz runs end with 20-31).
+  if (path == Path::prefetch && std::is_same_v<Law, contact::HookeHistory>) CHECK(sim.contact_count() > 40u);
   return sim.particles().x;
 }
 
@@ -48,6 +56,7 @@ void check_law(const contact::ContactParams& p) {
     // The lane width chosen directly, and the ledger's path (which must also be one lane).
     CHECK(batched == run<D, Law>(p, Path::scalar, periodic));
     CHECK(batched == run<D, Law>(p, Path::ledger, periodic));
+    CHECK(batched == run<D, Law>(p, Path::prefetch, periodic));
   }
 }
 

@@ -2,6 +2,7 @@
 // What a simulation is told (SimulationOptions, SleepOptions, the neighbour method) and
 // what it reports besides its state (EnergyReport, RemovedCount). Plain values: every
 // engine part reads them, none of them depends on the engine.
+#include <cstddef>
 #include <cstdint>
 
 #include "grainline/boundary/domain.hpp"
@@ -75,6 +76,14 @@ struct SimulationOptions {
   bool track_energy = false;
 
   ContactBatching batching = ContactBatching::simd;
+  /// From this many particles on, the contact pass asks for each contact's data (the
+  /// partner's records and forces, the pair's history) 32 contacts ahead, and the contact
+  /// test for the partner's position 48 candidates ahead. Exact (the same bits either
+  /// way); it pays only when that data no longer fits the cache. Settled 3D box on the
+  /// 2-core VM, 2026-12-22: +39 % at 1 036 800 spheres, +18-26 % at 165 888 and 259 200,
+  /// +6 % at 93 312, -2 % at 41 472 (docs/performance.md, "Prefetch").
+  /// The SIMD pass only (not with sleep or the energy ledger). 0 = always, SIZE_MAX = never.
+  std::size_t prefetch_from_particles = 64000;
 
   /// Grains in free flight (nothing within the skin) may move up to half their clearance
   /// (the gap to the nearest particle, wall or removal bound, at most one interaction

@@ -58,6 +58,8 @@ struct PassSwitches {
   bool ledger;    // the dissipation is booked (one contact a batch)
   bool sleep;     // settled work is skipped (SleepOptions)
   bool one_lane;  // ContactBatching::scalar
+  bool prefetch;  // each contact's data asked for ahead (SimulationOptions::prefetch_from_particles;
+                  // the SIMD pass without sleep only)
 };
 
 template <int D, class Law>
@@ -83,7 +85,8 @@ class PairForceLoop {
     auto with = [&]<bool Periodic>() -> std::size_t {
       if (s.ledger) return s.sleep ? run<Periodic, true, true, 1>(cx) : run<Periodic, true, false, 1>(cx);
       if (s.one_lane) return s.sleep ? run<Periodic, false, true, 1>(cx) : run<Periodic, false, false, 1>(cx);
-      return s.sleep ? run<Periodic, false, true, simd>(cx) : run<Periodic, false, false, simd>(cx);
+      if (s.sleep) return run<Periodic, false, true, simd>(cx);
+      return s.prefetch ? run<Periodic, false, false, simd, true>(cx) : run<Periodic, false, false, simd>(cx);
     };
     return s.periodic ? with.template operator()<true>() : with.template operator()<false>();
   }
@@ -92,19 +95,19 @@ class PairForceLoop {
   /// particles, advances (dt > 0) or keeps (dt = 0) the histories, and returns the
   /// number of contacts (evaluated and reused). W lanes a batch: 1 (plain doubles; the
   /// ledger needs per-contact energies) or lanes::k_width.
-  template <bool Periodic, bool Ledger, bool Sleep, int W>
+  template <bool Periodic, bool Ledger, bool Sleep, int W, bool Prefetch = false>
   std::size_t run(PairPass<D, Law>& cx) {
     static_assert(W == 1 || W == lanes::k_width, "a batch is one contact or the build's SIMD width");
     static_assert(!Ledger || W == 1, "the ledger books contacts one at a time");
-    const std::size_t nc = find_contacts<Periodic, Ledger, Sleep, W>(cx);
-    evaluate_contacts<Periodic, Ledger, Sleep, W>(cx, nc);
+    const std::size_t nc = find_contacts<Periodic, Ledger, Sleep, W, Prefetch>(cx);
+    evaluate_contacts<Periodic, Ledger, Sleep, W, Prefetch>(cx, nc);
     return nc + cx.sleep.frozen_used;
   }
 
  private:
   // Pass 1: the candidates in contact go to slots_ (padded for the last batch), the
   // histories of the others are reset; contacts of two still particles reuse their force.
-  template <bool Periodic, bool Ledger, bool Sleep, int W>
+  template <bool Periodic, bool Ledger, bool Sleep, int W, bool Prefetch>
   std::size_t find_contacts(PairPass<D, Law>& cx) {
     const neighbor::ImageShifts<D>& shifts = cx.shifts;
     const Law& law = cx.law;
@@ -130,10 +133,15 @@ class PairForceLoop {
     // 10 % but not the time: measured, dropped.)
     const std::uint32_t* __restrict row = cx.store.pairs.row.data();
     const std::uint32_t n = static_cast<std::uint32_t>(cx.p.size());
+    // Out of cache, the partner's record asked for 48 candidates ahead (as the evaluation
+    // below does for its contacts).
+    [[maybe_unused]] const std::uint32_t pairs = row[n];
     for (std::uint32_t i = 0; i < n; ++i) {
       const Vec<D> xi = pk[i].x;
       const double ri = pk[i].r;
       for (std::uint32_t q = row[i]; q < row[i + 1]; ++q) {
+        if constexpr (Prefetch)
+          if (q + k_test_prefetch_ahead < pairs) __builtin_prefetch(pk + partner[q + k_test_prefetch_ahead]);
         const std::uint32_t j = partner[q];
         Vec<D> dx = xi - pk[j].x;
         if constexpr (Periodic) dx -= shifts.shift[image[q]];
@@ -185,8 +193,27 @@ class PairForceLoop {
     return nc;
   }
 
+  // Out of cache (a box of 1e6 spheres) the partner's records and forces, and the pair's
+  // history and coefficients, come from memory at every contact: asked for eight batches
+  // ahead, they are there when the batch needs them. Nothing is computed from a prefetch
+  // (the same bits); in cache the extra loads only cost (docs/performance.md).
+  static constexpr std::size_t k_prefetch_ahead = 32;       // contacts
+  static constexpr std::uint32_t k_test_prefetch_ahead = 48;  // candidate pairs (contact test)
+  template <int W>
+  GRAINLINE_INLINE static void prefetch_batch(const BatchArrays<D, Law>& a, std::size_t b) {
+    for (int l = 0; l < W; ++l) {
+      const std::uint32_t q = a.slots[b + l], j = a.partner[q];
+      if constexpr (k_has_state) __builtin_prefetch(a.history + q, 1);
+      __builtin_prefetch(a.coef + q);
+      __builtin_prefetch(a.where + j);
+      __builtin_prefetch(a.motion + j);
+      __builtin_prefetch(a.force + j, 1);
+      __builtin_prefetch(a.torque + j, 1);
+    }
+  }
+
   // Passes 2 and 3: the contacts in batches of W lanes, forces added in contact order.
-  template <bool Periodic, bool Ledger, bool Sleep, int W>
+  template <bool Periodic, bool Ledger, bool Sleep, int W, bool Prefetch>
   void evaluate_contacts(PairPass<D, Law>& cx, std::size_t nc) {
     using T = std::conditional_t<W == 1, double, lanes::Batch>;
     // What every batch reads, as locals (through cx any store of a force could alias them,
@@ -198,7 +225,11 @@ class PairForceLoop {
     // count known at compile time (the write-back loops unroll without a test per lane),
     // then the short last one.
     std::size_t b = 0;
-    for (; b + W <= nc; b += W) evaluate_batch<T, W, Periodic, Ledger, Sleep, true>(cx, arrays, law, dt, frac, b, W);
+    for (; b + W <= nc; b += W) {
+      if constexpr (Prefetch)
+        if (b + k_prefetch_ahead + W <= nc) prefetch_batch<W>(arrays, b + k_prefetch_ahead);
+      evaluate_batch<T, W, Periodic, Ledger, Sleep, true>(cx, arrays, law, dt, frac, b, W);
+    }
     if (b < nc) evaluate_batch<T, W, Periodic, Ledger, Sleep, false>(cx, arrays, law, dt, frac, b, nc - b);
   }
 
