@@ -80,8 +80,8 @@ struct SimulationOptions {
   /// partner's records and forces, the pair's history) 32 contacts ahead, and the contact
   /// test for the partner's position 48 candidates ahead. Exact (the same bits either
   /// way); it pays only when that data no longer fits the cache. Settled 3D box on the
-  /// 2-core VM, 2026-12-22: +39 % at 1 036 800 spheres, +18-26 % at 165 888 and 259 200,
-  /// +6 % at 93 312, -2 % at 41 472 (docs/performance.md, "Prefetch").
+  /// 2-core VM, 2026-12-22: +46 % at 1 036 800 spheres, +19-33 % at 165 888 and 259 200,
+  /// +6-12 % at 93 312, -2 % at 41 472 (docs/performance.md, "Prefetch").
   /// The SIMD pass only (not with sleep or the energy ledger). 0 = always, SIZE_MAX = never.
   std::size_t prefetch_from_particles = 64000;
 
