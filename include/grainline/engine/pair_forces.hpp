@@ -134,7 +134,7 @@ class PairForceLoop {
     const std::uint32_t* __restrict row = cx.store.pairs.row.data();
     const std::uint32_t n = static_cast<std::uint32_t>(cx.p.size());
     // Out of cache, the partner's record asked for 48 candidates ahead (as the evaluation
-    // below does for its contacts).
+    // below does for its contacts); `pairs` bounds the look-ahead.
     [[maybe_unused]] const std::uint32_t pairs = row[n];
     for (std::uint32_t i = 0; i < n; ++i) {
       const Vec<D> xi = pk[i].x;
@@ -194,8 +194,8 @@ class PairForceLoop {
   }
 
   // Out of cache (a box of 1e6 spheres) the partner's records and forces, and the pair's
-  // history and coefficients, come from memory at every contact: asked for eight batches
-  // ahead, they are there when the batch needs them. Nothing is computed from a prefetch
+  // history and coefficients, come from memory at every contact: asked for 32 contacts
+  // ahead (eight 4-lane batches), they are there when the batch needs them. Nothing is computed from a prefetch
   // (the same bits); in cache the extra loads only cost (docs/performance.md).
   static constexpr std::size_t k_prefetch_ahead = 32;       // contacts
   static constexpr std::uint32_t k_test_prefetch_ahead = 48;  // candidate pairs (contact test)
