@@ -401,6 +401,7 @@ class Simulation {
     const double* __restrict im = p_.inv_mass.data();
     const Vec<D> g = opt_.gravity;
     bool past = need_rebuild_;
+    bool rows_set = false;  // the reset went to the pair pass's rows (engine/drift_bookkeeping.hpp)
     if (need_rebuild_) {
       integration_.initial_all(p_, dt_, [&](std::size_t i) {
         f[i] = engine::weight<D>(m[i], im[i], g);
@@ -412,16 +413,19 @@ class Simulation {
       engine::DriftBookkeeping<D> hook{p_.x.data(), x_build_.data(), allowance_.squared(), f, tq, m, im,
                                        p_.v.data(), p_.w.data(), p_.radius.data(), pair_loop_.where.data(),
                                        pair_loop_.motion.data(), g};
+      hook.rows = pair_loop_.rows_for_drift(p_.size(), pass_switches(opt_.track_energy));
       // Still particles (fixed, at rest) keep their position and records; their force is
       // reset for the coming evaluation (what the base feels is read from it).
-      integration_.initial(p_, dt_, hook, [&](std::size_t i) {
-        f[i] = Vec<D>::Zero();
-        tq[i] = DimTraits<D>::zero_spin();
-      });
+      integration_.initial(p_, dt_, hook, [&](std::size_t i) { hook.reset_still(i); });
       past = hook.past;
+      rows_set = hook.rows != nullptr;
     }
-    if (past) rebuild();  // (it also stops on a non-finite position, and packs the records)
-    compute_forces(true, /*weights_set=*/true);
+    if (past) {  // (the rebuild also stops on a non-finite position, and packs the records)
+      if (rows_set) pair_loop_.rows_back(p_);  // the resets, to be reordered with the particles
+      rows_set = false;
+      rebuild();
+    }
+    compute_forces(true, /*weights_set=*/true, rows_set);
     const double gn = opt_.gravity.norm();
     auto evaluated = [&](auto&& visit) { pair_loop_.for_each_evaluated(store_, visit); };
     if (opt_.sleep.enabled) sleep_.hold(p_, opt_.sleep, gn, evaluated);
@@ -513,7 +517,15 @@ class Simulation {
   }
 
   // ---- forces
-  void compute_forces(bool update_history, bool weights_set = false) {
+  // The pass's instantiation switches (ledger: the dissipation is booked at this pass).
+  engine::PassSwitches pass_switches(bool ledger) const {
+    return {opt_.domain.any_periodic(), ledger, opt_.sleep.enabled, opt_.batching == ContactBatching::scalar,
+            p_.size() >= opt_.prefetch_from_particles};
+  }
+
+  // weights_set: every force and torque is the particle's reset (weight, 0) already;
+  // rows_set: that reset is in the pair pass's rows instead (PairForceLoop::rows_for_drift).
+  void compute_forces(bool update_history, bool weights_set = false, bool rows_set = false) {
     const std::size_t n = p_.size();
     if (!weights_set) {
       engine::pack_records(p_, pair_loop_.where, pair_loop_.motion);
@@ -526,10 +538,9 @@ class Simulation {
     overlap_ = {};
     const bool ledger = opt_.track_energy && update_history;
     const neighbor::ImageShifts<D> shifts(opt_.domain);
-    engine::PairPass<D, Law> pass{p_, store_, sleep_, law_, shifts, dt, opt_.max_overlap_fraction, ledger_, overlap_};
-    contacts_ = pair_loop_.run(pass, {opt_.domain.any_periodic(), ledger, opt_.sleep.enabled,
-                                      opt_.batching == ContactBatching::scalar,
-                                      p_.size() >= opt_.prefetch_from_particles});
+    engine::PairPass<D, Law> pass{p_,     store_,          sleep_,  law_,    shifts, dt, opt_.max_overlap_fraction,
+                                  ledger_, overlap_, rows_set};
+    contacts_ = pair_loop_.run(pass, pass_switches(ledger));
     contacts_ += ledger ? walls_.template forces<true>(p_, dt, opt_.max_overlap_fraction, ledger_, overlap_)
                         : walls_.template forces<false>(p_, dt, opt_.max_overlap_fraction, ledger_, overlap_);
     if (overlap_.worst > opt_.max_overlap_fraction) {

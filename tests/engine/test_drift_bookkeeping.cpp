@@ -118,3 +118,31 @@ TEST_CASE_TEMPLATE("drift bookkeeping: a particle past its allowance, or at a no
     }
   }
 }
+
+TEST_CASE("drift bookkeeping: in 3D, with the pair pass's rows given, the reset goes to the rows and nothing else changes") {
+  // The rows (engine/records.hpp) must hold exactly what f and torque would: the weight,
+  // +0 for a fixed particle, zero torque, zero spare lanes; f and torque are left alone
+  // (the pass writes them from the rows), the records and the skin check as without rows.
+  const std::size_t n = 9;
+  Scene<3> with(n), without(n);
+  std::vector<engine::Accumulator> rows(n);
+  for (auto& r : rows) r = {{5, 5, 5, 5}, {5, 5, 5, 5}};  // stale values, to be overwritten
+  auto hw = with.hook();
+  hw.rows = rows.data();
+  hw.run(0, n - 1);
+  hw.reset_still(n - 1);
+  auto ho = without.hook();
+  ho.run(0, n - 1);
+  ho.reset_still(n - 1);
+  CHECK(with.f == Scene<3>(n).f);  // untouched
+  CHECK(with.tq == Scene<3>(n).tq);
+  bool same = true;
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& r = rows[i];
+    for (int a = 0; a < 3; ++a) same = same && r.f[a] == without.f[i][a] && !std::signbit(r.t[a]) && r.t[a] == 0.0;
+    same = same && r.f[3] == 0.0 && r.t[3] == 0.0 && with.where[i].x == without.where[i].x &&
+           with.motion[i].rw == without.motion[i].rw;
+  }
+  CHECK(same);
+  CHECK(hw.past == ho.past);
+}

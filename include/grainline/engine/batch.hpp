@@ -34,6 +34,7 @@ struct BatchArrays {
   State* history;                // nullptr for a law without state
   Vec<D>* force;
   Spin<D>* torque;
+  Accumulator* acc;              // where the AVX write-back adds (k_accumulates), else nullptr
 };
 
 /// What a batch gathers besides the law's inputs: the branch vector x_i - x_j and the radii.
@@ -49,6 +50,11 @@ inline constexpr bool k_whole_records =
     sizeof(Motion<D>) == (D == 2 ? 32 : 48) &&
     (std::is_empty_v<typename Law::template State<D>> ||
      sizeof(typename Law::template State<D>) == D * sizeof(double));
+
+/// True where the AVX write-back adds a contact's force and torque to Accumulator rows
+/// (3D frictional laws: engine/records.hpp).
+template <int D, class Law, class T, int W, bool Sleep>
+inline constexpr bool k_accumulates = D == 3 && k_whole_records<D, Law, T, W> && !Sleep && Law::frictional;
 
 /// Element by element: contacts b .. b+W-1 to the lanes of T (through staging arrays).
 template <int D, class Law, class T, int W, bool Periodic>

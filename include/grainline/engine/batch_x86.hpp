@@ -91,7 +91,9 @@ GRAINLINE_INLINE void gather4(const BatchArrays<D, Law>& a, std::size_t b, const
 
 // The write-back of four contacts on one thread (no sleep): the lanes turned back into
 // per-contact rows and added to the particles as vectors, in the same order (contact by
-// contact: f_i, f_j, the torques, the history) as the element-wise loop.
+// contact: f_i, f_j, the torques, the history) as the element-wise loop. A 3D frictional
+// law adds to the pass's Accumulator rows instead (k_accumulates): the same additions and
+// subtractions, four lanes at a time (the fourth is 0).
 template <int D, class Law, bool Full, class OnDeep>
 GRAINLINE_INLINE void scatter4(const BatchArrays<D, Law>& a, std::size_t b, std::size_t count,
                                const lanes::Batch (&fo)[D], const lanes::Batch (&ti)[D == 2 ? 1 : 3],
@@ -105,6 +107,7 @@ GRAINLINE_INLINE void scatter4(const BatchArrays<D, Law>& a, std::size_t b, std:
   const std::uint32_t* __restrict partner = a.partner;
   double* __restrict fp = reinterpret_cast<double*>(a.force);
   double* __restrict tp = reinterpret_cast<double*>(a.torque);
+  [[maybe_unused]] double* __restrict acc = reinterpret_cast<double*>(a.acc);
   double* __restrict state = k_has_state ? reinterpret_cast<double*>(a.history) : nullptr;
   const std::size_t n = Full ? 4 : count;
   // The overlap guard after the write-back, in lane order, and only when some lane is past
@@ -133,11 +136,16 @@ GRAINLINE_INLINE void scatter4(const BatchArrays<D, Law>& a, std::size_t b, std:
     if constexpr (k_has_state) rows(xo, X);
     for (std::size_t l = 0; l < n; ++l) {
       const std::uint32_t q = slots[l], i = owner[q], j = partner[q];
-      x86::add3(fp + 3 * i, F[l]);
-      x86::sub3(fp + 3 * j, F[l]);
       if constexpr (Law::frictional) {
-        x86::sub3(tp + 3 * i, Ti[l]);
-        x86::sub3(tp + 3 * j, Tj[l]);
+        double* ri = acc + 8 * std::size_t(i);
+        double* rj = acc + 8 * std::size_t(j);
+        _mm256_store_pd(ri, _mm256_add_pd(_mm256_load_pd(ri), F[l]));
+        _mm256_store_pd(ri + 4, _mm256_sub_pd(_mm256_load_pd(ri + 4), Ti[l]));
+        _mm256_store_pd(rj, _mm256_sub_pd(_mm256_load_pd(rj), F[l]));
+        _mm256_store_pd(rj + 4, _mm256_sub_pd(_mm256_load_pd(rj + 4), Tj[l]));
+      } else {
+        x86::add3(fp + 3 * i, F[l]);
+        x86::sub3(fp + 3 * j, F[l]);
       }
       if constexpr (k_has_state) x86::store3(state + 3 * q, X[l]);
     }

@@ -7,7 +7,9 @@
 // evaluation, and the refresh of the two records the pair loop reads (engine/records.hpp).
 // In a 2D pour the particle passes were a third of all instructions, this one the larger
 // part; with AVX2, 2D particles are done two at a time: the same operations on the same
-// values, so the same bits (the records' padding aside, which nothing reads).
+// values, so the same bits (the records' padding aside, which nothing reads). In 3D, when
+// the coming pass adds into Accumulator rows (engine/records.hpp), the reset goes to the
+// rows instead of the force and torque arrays (the pass copies the rows to them).
 #include <cstddef>
 
 #include "grainline/core/vec.hpp"
@@ -42,12 +44,30 @@ struct DriftBookkeeping {
   Where<D>* where;
   Motion<D>* motion;
   Vec<D> g;
+  Accumulator* rows = nullptr;  // 3D, non-null: the reset goes here, not to f and torque
   bool past = false;  // some particle moved past its allowance: rebuild
 
   void operator()(std::size_t i) { run(i, i + 1); }
 
   /// Particles b .. e-1 (for_each_in calls this for a whole run).
   void run(std::size_t b, std::size_t e) {
+    if (D == 3 && rows) run_as<D == 3>(b, e);
+    else run_as<false>(b, e);
+  }
+
+  /// The reset of a particle that does not move (still: no weight, no torque).
+  void reset_still(std::size_t i) {
+    if (D == 3 && rows) {
+      rows[i] = {};
+    } else {
+      f[i] = Vec<D>::Zero();
+      torque[i] = DimTraits<D>::zero_spin();
+    }
+  }
+
+ private:
+  template <bool Rows>
+  void run_as(std::size_t b, std::size_t e) {
 #if defined(__AVX2__)
     if constexpr (D == 2) b = run_pairs_avx2(b, e);
 #endif
@@ -65,18 +85,23 @@ struct DriftBookkeeping {
     const double* __restrict rad = radius;
     Where<D>* __restrict pk = where;
     Motion<D>* __restrict mo = motion;
+    [[maybe_unused]] Accumulator* __restrict ro = rows;
     bool moved = false;
     for (std::size_t i = b; i < e; ++i) {
       moved |= !((xs[i] - xb[i]).squaredNorm() <= lim[i]);
-      fs[i] = weight<D>(m[i], im[i], g);
-      tq[i] = DimTraits<D>::zero_spin();
+      if constexpr (Rows) {
+        const Vec<D> wt = weight<D>(m[i], im[i], g);
+        ro[i] = {{wt[0], wt[1], wt[2], 0.0}, {0.0, 0.0, 0.0, 0.0}};
+      } else {
+        fs[i] = weight<D>(m[i], im[i], g);
+        tq[i] = DimTraits<D>::zero_spin();
+      }
       pk[i] = {xs[i], rad[i]};
       mo[i] = {vs[i], rad[i] * ws[i]};
     }
     past |= moved;
   }
 
- private:
 #if defined(__AVX2__)
   // Two particles a turn; returns where the scalar tail starts. Lane order (x_i, y_i,
   // x_j, y_j) for the vectors, (i, j) for the scalars.

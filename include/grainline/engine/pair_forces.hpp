@@ -50,6 +50,7 @@ struct PairPass {
   double max_overlap_fraction;  // overlaps above this share of the smaller radius are noted
   contact::DissipationLedger& ledger;
   OverlapWatch& overlap;
+  bool rows_set = false;  // the drift pass reset the Accumulator rows (rows_for_drift), not f and torque
 };
 
 /// The options a pass's instantiation depends on.
@@ -77,6 +78,19 @@ class PairForceLoop {
   void for_each_evaluated(const ContactStore<D, Law>& store, F&& f) const {
     for (std::size_t k = 0; k < slot_count_; ++k) f(pair_at(store, slots_[k]));
   }
+
+  /// Whether a pass with these switches adds into Accumulator rows.
+  static constexpr bool accumulates(const PassSwitches& s) {
+    return k_accumulates<D, Law, lanes::Batch, lanes::k_width, false> && !s.ledger && !s.one_lane && !s.sleep;
+  }
+  /// The rows the drift pass resets for the coming pass (nullptr: it resets f and torque).
+  Accumulator* rows_for_drift(std::size_t n, const PassSwitches& s) {
+    if (!accumulates(s)) return nullptr;
+    if (acc_.size() < n) acc_.resize(n);
+    return acc_.data();
+  }
+  /// The rows' forces and torques to the particles (before a rebuild reorders them).
+  void rows_back(ParticleSet<D>& p) const { rows_to_forces(p); }
 
   /// One pass, in the instantiation for `s`: each switch gets its own, so the hot loop
   /// carries no test of an option that is off.
@@ -214,8 +228,12 @@ class PairForceLoop {
       __builtin_prefetch(a.coef + q);
       __builtin_prefetch(a.where + j);
       prefetch_record<0>(a.motion + j);
-      prefetch_record<1>(a.force + j);
-      prefetch_record<1>(a.torque + j);
+      if (a.acc) {
+        __builtin_prefetch(a.acc + j, 1);  // aligned to its size: one line
+      } else {
+        prefetch_record<1>(a.force + j);
+        prefetch_record<1>(a.torque + j);
+      }
     }
   }
 
@@ -227,7 +245,10 @@ class PairForceLoop {
     // so the compiler would reload them batch after batch).
     const Law law = cx.law;
     const double dt = cx.dt, frac = cx.max_overlap_fraction;
-    const BatchArrays<D, Law> arrays = batch_arrays<Periodic>(cx);
+    constexpr bool accumulates = k_accumulates<D, Law, T, W, Sleep>;
+    if constexpr (accumulates)
+      if (!cx.rows_set) forces_to_rows(cx.p);
+    const BatchArrays<D, Law> arrays = batch_arrays<Periodic, accumulates>(cx);
     // Each batch adds its forces right away, in contact order. Full batches with the lane
     // count known at compile time (the write-back loops unroll without a test per lane),
     // then the short last one.
@@ -238,6 +259,43 @@ class PairForceLoop {
       evaluate_batch<T, W, Periodic, Ledger, Sleep, true>(cx, arrays, law, dt, frac, b, W);
     }
     if (b < nc) evaluate_batch<T, W, Periodic, Ledger, Sleep, false>(cx, arrays, law, dt, frac, b, nc - b);
+    if constexpr (accumulates) rows_to_forces(cx.p);
+  }
+
+  // The particles' forces and torques (their resets, so far) into the Accumulator rows
+  // and, after the contacts, back (k_accumulates: 3D with AVX). Walking pointers: with
+  // indices GCC spent most of these loops on addresses.
+  void forces_to_rows(const ParticleSet<D>& p) {
+    if (acc_.size() < p.size()) acc_.resize(p.size());
+#if defined(__AVX__)
+    if constexpr (D == 3) {
+      const double* __restrict f = reinterpret_cast<const double*>(p.f.data());
+      const double* __restrict t = reinterpret_cast<const double*>(p.torque.data());
+      double* __restrict r = reinterpret_cast<double*>(acc_.data());
+      // (x, y, z, 0): _mm_load_sd clears the upper lane
+      auto row = [](const double* v) {
+        return _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(v)), _mm_load_sd(v + 2), 1);
+      };
+      for (const double* const end = f + 3 * p.size(); f != end; f += 3, t += 3, r += 8) {
+        _mm256_store_pd(r, row(f));
+        _mm256_store_pd(r + 4, row(t));
+      }
+    }
+#endif
+  }
+  void rows_to_forces(ParticleSet<D>& p) const {
+#if defined(__AVX__)
+    if constexpr (D == 3) {
+      double* __restrict f = reinterpret_cast<double*>(p.f.data());
+      double* __restrict t = reinterpret_cast<double*>(p.torque.data());
+      const double* __restrict r = reinterpret_cast<const double*>(acc_.data());
+      for (double* const end = f + 3 * p.size(); f != end; f += 3, t += 3, r += 8) {
+        lanes::x86::store3(f, _mm256_load_pd(r));
+        lanes::x86::store3(t, _mm256_load_pd(r + 4));
+      }
+    }
+#endif
+    (void)p;
   }
 
   // What a batch hands back to the particles: the force on i, the torques r_i n x F_t and
@@ -374,7 +432,7 @@ class PairForceLoop {
   static ContactSlot pair_at(const ContactStore<D, Law>& store, std::uint32_t q) {
     return {store.owner[q], store.pairs.partner[q], q};
   }
-  template <bool Periodic>
+  template <bool Periodic, bool Accumulates>
   BatchArrays<D, Law> batch_arrays(PairPass<D, Law>& cx) {
     return {slots_.data(),
             cx.store.owner.data(),
@@ -385,13 +443,15 @@ class PairForceLoop {
             cx.store.coef.data(),
             k_has_state ? cx.store.history.data() : nullptr,
             cx.p.f.data(),
-            cx.p.torque.data()};
+            cx.p.torque.data(),
+            Accumulates ? acc_.data() : nullptr};
   }
 
   // Pair index q of each contact of the pass (one word per contact: its i and j are
   // owner[q] and partner[q]; writing the three of them cost 9 instructions a candidate).
   std::vector<std::uint32_t> slots_;
   std::vector<std::uint32_t> misses_;  // 3D: candidate pairs out of contact this pass
+  std::vector<Accumulator> acc_;       // the write-back's rows (k_accumulates)
   std::size_t slot_count_ = 0;         // contacts evaluated at the last pass
 };
 

@@ -26,6 +26,17 @@ struct Motion {
   Spin<D> rw;  // radius x angular velocity
 };
 
+/// 3D: what a particle's contacts add up to in one force pass (engine/batch_x86.hpp), force
+/// and torque in one 64-byte row (fx, fy, fz, 0, tx, ty, tz, 0), so that a contact's share
+/// is two vector read-modify-writes per particle instead of four three-lane ones. The drift
+/// pass resets the rows, and the pass copies them to the particles' forces after the
+/// contacts. (In 2D, where a contact's share was one vector and one scalar update, the rows
+/// made the settled pile 3 % slower: not used there.)
+struct alignas(64) Accumulator {
+  double f[4];
+  double t[4];
+};
+
 /// A pair contact of a force pass: particles i < j and the pair's index q in the list.
 struct ContactSlot {
   std::uint32_t i, j, q;
