@@ -2,7 +2,7 @@
 // (integrate/movers.hpp): the steppers leave out the particles that are fixed and at rest
 // (a pile's base), which no kick or drift changes. The fused kick: a step's final half kick
 // is done in the next step's drift pass when nothing looks at the state in between.
-// Both, and the 2D vector paths of the drift pass, are checked against the same stepper
+// Both, and the vector paths of the drift pass (2D and 3D), are checked against the same stepper
 // written out as plain scalar loops, so that the simulation moves every particle in two
 // passes a step, one particle at a time: on grains poured onto a fixed
 // rough base, in several runs with rebuilds and cell sorts, both give the same bits

@@ -114,6 +114,11 @@ struct VelocityVerlet {
         i = drift_pass_2d_avx2<final_kick_first>(h, dt, r[0], r[1], reinterpret_cast<double*>(x),
                                                  reinterpret_cast<double*>(v), w, reinterpret_cast<const double*>(f),
                                                  t, im, ii);
+      else  // (a Vec3 is three contiguous doubles)
+        i = drift_pass_3d_avx2<final_kick_first>(h, dt, r[0], r[1], reinterpret_cast<double*>(x),
+                                                 reinterpret_cast<double*>(v), reinterpret_cast<double*>(w),
+                                                 reinterpret_cast<const double*>(f), reinterpret_cast<const double*>(t),
+                                                 im, ii);
 #endif
       for (const std::size_t e = r[1]; i < e; ++i) {
         const Vec<D> dv = (h * im[i]) * f[i];
@@ -155,6 +160,43 @@ struct VelocityVerlet {
       __m128d wi = _mm_loadu_pd(w + i);
       if constexpr (final_kick_first) wi = _mm_add_pd(wi, dw);
       _mm_storeu_pd(w + i, _mm_add_pd(wi, dw));
+    }
+    return i;
+  }
+
+  // The same for 3D particles, four a turn: their x (v, w, F, T) are twelve contiguous
+  // doubles, three vectors, and the particle's factor h/m (h/I) is spread over them as
+  // (a a a b) (b b c c) (c d d d). The same operations as the scalar loop.
+  template <bool final_kick_first>
+  static std::size_t drift_pass_3d_avx2(double h, double dt, std::size_t b, std::size_t e, double* __restrict x,
+                                        double* __restrict v, double* __restrict w, const double* __restrict f,
+                                        const double* __restrict t, const double* __restrict im,
+                                        const double* __restrict ii) {
+    const __m256d H = _mm256_set1_pd(h);
+    const __m256d DT = _mm256_set1_pd(dt);
+    auto spread = [](__m256d s, __m256d (&out)[3]) {
+      out[0] = _mm256_permute4x64_pd(s, 0b01000000);
+      out[1] = _mm256_permute4x64_pd(s, 0b10100101);
+      out[2] = _mm256_permute4x64_pd(s, 0b11111110);
+    };
+    std::size_t i = b;
+    for (; i + 4 <= e; i += 4) {
+      __m256d hm[3], hi[3];
+      spread(_mm256_mul_pd(H, _mm256_loadu_pd(im + i)), hm);
+      spread(_mm256_mul_pd(H, _mm256_loadu_pd(ii + i)), hi);
+      const std::size_t o = 3 * i;
+      for (int k = 0; k < 3; ++k) {
+        const __m256d dv = _mm256_mul_pd(hm[k], _mm256_loadu_pd(f + o + 4 * k));
+        __m256d vk = _mm256_loadu_pd(v + o + 4 * k);
+        if constexpr (final_kick_first) vk = _mm256_add_pd(vk, dv);
+        vk = _mm256_add_pd(vk, dv);
+        _mm256_storeu_pd(v + o + 4 * k, vk);
+        _mm256_storeu_pd(x + o + 4 * k, _mm256_add_pd(_mm256_loadu_pd(x + o + 4 * k), _mm256_mul_pd(DT, vk)));
+        const __m256d dw = _mm256_mul_pd(hi[k], _mm256_loadu_pd(t + o + 4 * k));
+        __m256d wk = _mm256_loadu_pd(w + o + 4 * k);
+        if constexpr (final_kick_first) wk = _mm256_add_pd(wk, dw);
+        _mm256_storeu_pd(w + o + 4 * k, _mm256_add_pd(wk, dw));
+      }
     }
     return i;
   }
