@@ -538,8 +538,8 @@ class Simulation {
     overlap_ = {};
     const bool ledger = opt_.track_energy && update_history;
     const neighbor::ImageShifts<D> shifts(opt_.domain);
-    engine::PairPass<D, Law> pass{p_,     store_,          sleep_,  law_,    shifts, dt, opt_.max_overlap_fraction,
-                                  ledger_, overlap_, rows_set};
+    engine::PairPass<D, Law> pass{p_, store_, sleep_, law_, shifts, dt, opt_.max_overlap_fraction, ledger_, overlap_,
+                                  rows_set};
     contacts_ = pair_loop_.run(pass, pass_switches(ledger));
     contacts_ += ledger ? walls_.template forces<true>(p_, dt, opt_.max_overlap_fraction, ledger_, overlap_)
                         : walls_.template forces<false>(p_, dt, opt_.max_overlap_fraction, ledger_, overlap_);
