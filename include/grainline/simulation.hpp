@@ -421,7 +421,7 @@ class Simulation {
       rows_set = hook.rows != nullptr;
     }
     if (past) {  // (the rebuild also stops on a non-finite position, and packs the records)
-      if (rows_set) pair_loop_.rows_back(p_);  // the resets, to be reordered with the particles
+      if (rows_set) pair_loop_.rows_to_forces(p_);  // the resets, to be reordered with the particles
       rows_set = false;
       rebuild();
     }

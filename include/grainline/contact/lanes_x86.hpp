@@ -60,6 +60,10 @@ GRAINLINE_INLINE void store3(double* p, __m256d v) {
   _mm_storeu_pd(p, _mm256_castpd256_pd128(v));
   _mm_store_sd(p + 2, _mm256_extractf128_pd(v, 1));
 }
+/// Three doubles at p as (p0, p1, p2, 0).
+GRAINLINE_INLINE __m256d load3(const double* p) {
+  return _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(p)), _mm_load_sd(p + 2), 1);
+}
 
 /// Two columns (x0 x1 x2 x3), (y0 y1 y2 y3) as four rows (x_l, y_l).
 GRAINLINE_INLINE void rows2(__m256d x, __m256d y, __m128d (&r)[4]) {

@@ -89,8 +89,22 @@ class PairForceLoop {
     if (acc_.size() < n) acc_.resize(n);
     return acc_.data();
   }
-  /// The rows' forces and torques to the particles (before a rebuild reorders them).
-  void rows_back(ParticleSet<D>& p) const { rows_to_forces(p); }
+  /// The rows' forces and torques to the particles: after the contacts, and before a
+  /// rebuild reorders the particles when the drift pass reset the rows.
+  void rows_to_forces(ParticleSet<D>& p) const {
+#if defined(__AVX__)
+    if constexpr (D == 3) {
+      double* __restrict f = reinterpret_cast<double*>(p.f.data());
+      double* __restrict t = reinterpret_cast<double*>(p.torque.data());
+      const double* __restrict r = reinterpret_cast<const double*>(acc_.data());
+      for (double* const end = f + 3 * p.size(); f != end; f += 3, t += 3, r += 8) {
+        lanes::x86::store3(f, _mm256_load_pd(r));
+        lanes::x86::store3(t, _mm256_load_pd(r + 4));
+      }
+    }
+#endif
+    (void)p;
+  }
 
   /// One pass, in the instantiation for `s`: each switch gets its own, so the hot loop
   /// carries no test of an option that is off.
@@ -263,8 +277,8 @@ class PairForceLoop {
   }
 
   // The particles' forces and torques (their resets, so far) into the Accumulator rows
-  // and, after the contacts, back (k_accumulates: 3D with AVX). Walking pointers: with
-  // indices GCC spent most of these loops on addresses.
+  // (k_accumulates: 3D with AVX; rows_to_forces, above, is the way back). Walking pointers:
+  // with indices GCC spent most of these loops on addresses.
   void forces_to_rows(const ParticleSet<D>& p) {
     if (acc_.size() < p.size()) acc_.resize(p.size());
 #if defined(__AVX__)
@@ -272,32 +286,13 @@ class PairForceLoop {
       const double* __restrict f = reinterpret_cast<const double*>(p.f.data());
       const double* __restrict t = reinterpret_cast<const double*>(p.torque.data());
       double* __restrict r = reinterpret_cast<double*>(acc_.data());
-      // (x, y, z, 0): _mm_load_sd clears the upper lane
-      auto row = [](const double* v) {
-        return _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(v)), _mm_load_sd(v + 2), 1);
-      };
       for (const double* const end = f + 3 * p.size(); f != end; f += 3, t += 3, r += 8) {
-        _mm256_store_pd(r, row(f));
-        _mm256_store_pd(r + 4, row(t));
+        _mm256_store_pd(r, lanes::x86::load3(f));
+        _mm256_store_pd(r + 4, lanes::x86::load3(t));
       }
     }
 #endif
   }
-  void rows_to_forces(ParticleSet<D>& p) const {
-#if defined(__AVX__)
-    if constexpr (D == 3) {
-      double* __restrict f = reinterpret_cast<double*>(p.f.data());
-      double* __restrict t = reinterpret_cast<double*>(p.torque.data());
-      const double* __restrict r = reinterpret_cast<const double*>(acc_.data());
-      for (double* const end = f + 3 * p.size(); f != end; f += 3, t += 3, r += 8) {
-        lanes::x86::store3(f, _mm256_load_pd(r));
-        lanes::x86::store3(t, _mm256_load_pd(r + 4));
-      }
-    }
-#endif
-    (void)p;
-  }
-
   // What a batch hands back to the particles: the force on i, the torques r_i n x F_t and
   // r_j n x F_t (subtracted from both), and n x F_t (what a frozen contact keeps).
   template <class T>
