@@ -15,53 +15,68 @@
 #if defined(__AVX__)
 namespace grainline::engine {
 
+// The geometry half of a gather: x_i - x_j and the radii (the pipelined pass issues it a
+// batch ahead: what follows from it, a square root and a division, takes longest).
 template <int D, class Law, bool Periodic>
-GRAINLINE_INLINE void gather4(const BatchArrays<D, Law>& a, std::size_t b, const neighbor::ImageShifts<D>& shifts,
-                              BatchGeometry<lanes::Batch, D>& g, contact::LaneContact<lanes::Batch, D>& c) {
-  using Coefficients = typename Law::Coefficients;
-  constexpr bool k_has_state = !std::is_empty_v<typename Law::template State<D>>;
+GRAINLINE_INLINE void gather_where4(const BatchArrays<D, Law>& a, std::size_t b,
+                                    const neighbor::ImageShifts<D>& shifts,
+                                    BatchGeometry<lanes::Batch, D>& g) {
   using T = lanes::Batch;
   namespace x86 = lanes::x86;
   const std::uint32_t* __restrict slots = a.slots + b;
-  const std::uint32_t* __restrict owner = a.owner;
-  const std::uint32_t* __restrict partner = a.partner;
   const double* __restrict pk = reinterpret_cast<const double*>(a.where);
-  const double* __restrict mo = reinterpret_cast<const double*>(a.motion);
-  const double* __restrict coef = reinterpret_cast<const double*>(a.coef);
-  const double* __restrict state = k_has_state ? reinterpret_cast<const double*>(a.history) : nullptr;
   const std::uint8_t* __restrict image = Periodic ? a.image : nullptr;
-  constexpr std::size_t where_len = sizeof(Where<D>) / sizeof(double), motion_len = sizeof(Motion<D>) / sizeof(double);
-  constexpr std::size_t coef_len = sizeof(Coefficients) / sizeof(double);
-  // The lane of the radius in a Where<D> row and of the (first) spin in a Motion<D> row.
-  constexpr int r_lane = D, w_lane = D;
-  __m256d e[4], m[4];
-  [[maybe_unused]] __m128d h[4];
-  const double *pj[4], *cq[4], *sq[4];
+  constexpr std::size_t where_len = sizeof(Where<D>) / sizeof(double);
+  constexpr int r_lane = D;  // the lane of the radius in a Where<D> row
+  __m256d e[4];
+  [[maybe_unused]] const double* pj[4];
   for (int l = 0; l < 4; ++l) {
-    const std::uint32_t q = slots[l], i = owner[q], j = partner[q];
+    const std::uint32_t q = slots[l], i = a.owner[q], j = a.partner[q];
     const __m256d Pi = _mm256_load_pd(pk + where_len * i);
-    pj[l] = pk + where_len * j;
-    const __m256d Pj = _mm256_load_pd(pj[l]);
+    const __m256d Pj = _mm256_load_pd(pk + where_len * j);
+    if constexpr (D == 3) pj[l] = pk + where_len * j;
     __m256d d = _mm256_sub_pd(Pi, Pj);
     if constexpr (Periodic) d = _mm256_sub_pd(d, _mm256_load_pd(shifts.padded[image[q]]));
     e[l] = _mm256_blend_pd(d, Pi, 1 << r_lane);  // x_i - x_j, r_i
     // 2D: the record's spare fourth lane carries r_j (one blend instead of a column gather).
     if constexpr (D == 2) e[l] = _mm256_blend_pd(e[l], _mm256_movedup_pd(Pj), 1 << 3);
-    const double* mi = mo + motion_len * i;
-    const double* mj = mo + motion_len * j;
+  }
+  x86::transpose4(e[0], e[1], e[2], e[3]);
+  for (int k = 0; k < D; ++k) g.dx[k] = T(e[k]);
+  g.ri = T(e[r_lane]);
+  if constexpr (D == 2) g.rj = T(e[3]);
+  else g.rj = T(x86::load_column1(pj[0] + r_lane, pj[1] + r_lane, pj[2] + r_lane, pj[3] + r_lane));
+}
+
+// The rest of a gather: relative velocities, spins, the pair coefficients and histories.
+template <int D, class Law>
+GRAINLINE_INLINE void gather_motion4(const BatchArrays<D, Law>& a, std::size_t b,
+                                     contact::LaneContact<lanes::Batch, D>& c) {
+  using Coefficients = typename Law::Coefficients;
+  constexpr bool k_has_state = !std::is_empty_v<typename Law::template State<D>>;
+  using T = lanes::Batch;
+  namespace x86 = lanes::x86;
+  const double* __restrict mo = reinterpret_cast<const double*>(a.motion);
+  const double* __restrict coef = reinterpret_cast<const double*>(a.coef);
+  const double* __restrict state = k_has_state ? reinterpret_cast<const double*>(a.history) : nullptr;
+  constexpr std::size_t motion_len = sizeof(Motion<D>) / sizeof(double);
+  constexpr std::size_t coef_len = sizeof(Coefficients) / sizeof(double);
+  constexpr int w_lane = D;  // the lane of the (first) spin in a Motion<D> row
+  __m256d m[4];
+  [[maybe_unused]] __m128d h[4];
+  const double *cq[4], *sq[4];
+  for (int l = 0; l < 4; ++l) {
+    const std::uint32_t q = a.slots[b + l];
+    const double* mi = mo + motion_len * a.owner[q];
+    const double* mj = mo + motion_len * a.partner[q];
     const __m256d Mi = _mm256_loadu_pd(mi), Mj = _mm256_loadu_pd(mj);
     m[l] = _mm256_blend_pd(_mm256_sub_pd(Mi, Mj), _mm256_add_pd(Mi, Mj), 1 << w_lane);  // v_i - v_j, r w sum
     if constexpr (D == 3) h[l] = _mm_add_pd(_mm_loadu_pd(mi + 4), _mm_loadu_pd(mj + 4));
     cq[l] = coef + coef_len * q;
     sq[l] = k_has_state ? state + D * q : nullptr;
   }
-  x86::transpose4(e[0], e[1], e[2], e[3]);
   x86::transpose4(m[0], m[1], m[2], m[3]);
-  for (int a = 0; a < D; ++a) {
-    g.dx[a] = T(e[a]);
-    c.v[a] = T(m[a]);
-  }
-  g.ri = T(e[r_lane]);
+  for (int k = 0; k < D; ++k) c.v[k] = T(m[k]);
   c.w[0] = T(m[w_lane]);
   if constexpr (D == 3) {
     __m256d wy, wz;
@@ -69,8 +84,6 @@ GRAINLINE_INLINE void gather4(const BatchArrays<D, Law>& a, std::size_t b, const
     c.w[1] = T(wy);
     c.w[2] = T(wz);
   }
-  if constexpr (D == 2) g.rj = T(e[3]);
-  else g.rj = T(x86::load_column1(pj[0] + r_lane, pj[1] + r_lane, pj[2] + r_lane, pj[3] + r_lane));
   __m256d c0, c1;
   x86::load_columns2(cq[0], cq[1], cq[2], cq[3], c0, c1);
   c.cn = T(c0);
@@ -85,8 +98,16 @@ GRAINLINE_INLINE void gather4(const BatchArrays<D, Law>& a, std::size_t b, const
     c.xi[1] = T(x1);
     if constexpr (D == 3) c.xi[2] = T(x86::load_column1(sq[0] + 2, sq[1] + 2, sq[2] + 2, sq[3] + 2));
   } else {
-    for (int a = 0; a < D; ++a) c.xi[a] = T(0.0);
+    for (int k = 0; k < D; ++k) c.xi[k] = T(0.0);
   }
+}
+
+// Both halves (the pass with sleep, which is not pipelined).
+template <int D, class Law, bool Periodic>
+GRAINLINE_INLINE void gather4(const BatchArrays<D, Law>& a, std::size_t b, const neighbor::ImageShifts<D>& shifts,
+                              BatchGeometry<lanes::Batch, D>& g, contact::LaneContact<lanes::Batch, D>& c) {
+  gather_where4<D, Law, Periodic>(a, b, shifts, g);
+  gather_motion4<D, Law>(a, b, c);
 }
 
 // The write-back of four contacts on one thread (no sleep): the lanes turned back into

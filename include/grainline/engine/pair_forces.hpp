@@ -267,12 +267,37 @@ class PairForceLoop {
     // count known at compile time (the write-back loops unroll without a test per lane),
     // then the short last one.
     std::size_t b = 0;
-    for (; b + W <= nc; b += W) {
-      if constexpr (Prefetch)
-        if (b + k_prefetch_ahead + W <= nc) prefetch_batch<W>(arrays, b + k_prefetch_ahead);
-      evaluate_batch<T, W, Periodic, Ledger, Sleep, true>(cx, arrays, law, dt, frac, b, W);
+    if constexpr (k_pipelined<T, W, Sleep>) {
+      // Software-pipelined: the geometry of the next batch (gather, square root, division:
+      // the longest chain of a batch) is issued before this batch's law, so that the two
+      // chains overlap; alone, a batch's law waited on its own square root and division
+      // (+21 % particle-steps/s on the settled 2D pile, +8 % on the 3D box; the same bits).
+      // Two staging buffers alternate, unrolled twice: copying one into the other went
+      // through memory (+20 % instructions).
+      Staged<T> A, B;
+      if (nc >= W) stage_geometry<Periodic>(arrays, cx.shifts, 0, A);
+      for (; b + 2 * W <= nc; b += 2 * W) {
+        stage_geometry<Periodic>(arrays, cx.shifts, b + W, B);
+        finish_batch<true, Prefetch>(cx, arrays, law, dt, frac, b, W, nc, A);
+        if (b + 3 * W <= nc) stage_geometry<Periodic>(arrays, cx.shifts, b + 2 * W, A);
+        finish_batch<true, Prefetch>(cx, arrays, law, dt, frac, b + W, W, nc, B);
+      }
+      if (b + W <= nc) {
+        finish_batch<true, Prefetch>(cx, arrays, law, dt, frac, b, W, nc, A);
+        b += W;
+      }
+      if (b < nc) {
+        stage_geometry<Periodic>(arrays, cx.shifts, b, A);
+        finish_batch<false, false>(cx, arrays, law, dt, frac, b, nc - b, nc, A);
+      }
+    } else {
+      for (; b + W <= nc; b += W) {
+        if constexpr (Prefetch)
+          if (b + k_prefetch_ahead + W <= nc) prefetch_batch<W>(arrays, b + k_prefetch_ahead);
+        evaluate_batch<T, W, Periodic, Ledger, Sleep, true>(cx, arrays, law, dt, frac, b, W);
+      }
+      if (b < nc) evaluate_batch<T, W, Periodic, Ledger, Sleep, false>(cx, arrays, law, dt, frac, b, nc - b);
     }
-    if (b < nc) evaluate_batch<T, W, Periodic, Ledger, Sleep, false>(cx, arrays, law, dt, frac, b, nc - b);
     if constexpr (accumulates) rows_to_forces(cx.p);
   }
 
@@ -302,7 +327,8 @@ class PairForceLoop {
   };
 
   // Contacts b .. b+count-1 of slots_ in the lanes of T (count <= W; missing lanes read
-  // the padding copies of the last contact and are not written back).
+  // the padding copies of the last contact and are not written back): the passes that
+  // are not pipelined (one lane, the ledger, sleep, no AVX).
   template <class T, int W, bool Periodic, bool Ledger, bool Sleep, bool Full>
   GRAINLINE_INLINE void evaluate_batch(PairPass<D, Law>& cx, const BatchArrays<D, Law>& arrays, const Law& law,
                                        double dt, double frac, std::size_t b, std::size_t count_) {
@@ -320,13 +346,48 @@ class PairForceLoop {
     const T rmin = lanes::min(g.ri, g.rj);
     // The overlap guard looks at single contacts only when some lane is past the limit.
     const bool deep = lanes::any(c.overlap > T(frac) * rmin);
-    if constexpr (k_whole_records<D, Law, T, W> && !Sleep) {
-      scatter4<D, Law, Full>(arrays, b, count, res.force, res.torque_i, res.torque_j, c.xi, c.overlap, rmin, deep,
-                             frac, [&](double ratio, std::uint32_t i, std::uint32_t j) { cx.overlap.note(ratio, i, j); });
-      return;
-    }
     write_back_elementwise<T, W, Sleep>(cx, arrays, b, count, c, res, rmin, deep, frac);
     if constexpr (Ledger) law.template book_dissipation<D>(c, u_before, dt, cx.ledger);
+  }
+
+  // The pipelined pass (AVX whole records, no sleep, no ledger): a batch in two halves.
+  template <class T, int W, bool Sleep>
+  static constexpr bool k_pipelined = k_whole_records<D, Law, T, W> && !Sleep;
+  // What the first half hands to the second: the branch vector, the radii, the normal
+  // and the overlap.
+  template <class T>
+  struct Staged {
+    BatchGeometry<T, D> g;
+    T n[D], overlap;
+  };
+  template <bool Periodic, class T>
+  GRAINLINE_INLINE static void stage_geometry(const BatchArrays<D, Law>& arrays, const neighbor::ImageShifts<D>& shifts,
+                                              std::size_t b, Staged<T>& s) {
+    gather_where4<D, Law, Periodic>(arrays, b, shifts, s.g);
+    contact::LaneContact<T, D> c;
+    normal_and_overlap(s.g, c);
+    for (int a = 0; a < D; ++a) s.n[a] = c.n[a];
+    s.overlap = c.overlap;
+  }
+  // The second half: the rest of the gather, the law, the write-back (count contacts).
+  template <bool Full, bool Prefetch, class T>
+  GRAINLINE_INLINE void finish_batch(PairPass<D, Law>& cx, const BatchArrays<D, Law>& arrays, const Law& law,
+                                     double dt, double frac, std::size_t b, std::size_t count, std::size_t nc,
+                                     const Staged<T>& s) {
+    if constexpr (Prefetch)
+      if (b + k_prefetch_ahead + 4 <= nc) prefetch_batch<4>(arrays, b + k_prefetch_ahead);
+    contact::LaneContact<T, D> c;
+    for (int a = 0; a < D; ++a) c.n[a] = s.n[a];
+    c.overlap = s.overlap;
+    gather_motion4<D, Law>(arrays, b, c);
+    law.template kernel<T, D>(c, dt);
+    BatchResults<T> res;
+    forces_and_torques(c, s.g.ri, s.g.rj, res);
+    const T rmin = lanes::min(s.g.ri, s.g.rj);
+    // The overlap guard looks at single contacts only when some lane is past the limit.
+    const bool deep = lanes::any(c.overlap > T(frac) * rmin);
+    scatter4<D, Law, Full>(arrays, b, count, res.force, res.torque_i, res.torque_j, c.xi, c.overlap, rmin, deep, frac,
+                           [&](double ratio, std::uint32_t i, std::uint32_t j) { cx.overlap.note(ratio, i, j); });
   }
 
   // The unit normal (from j to i) and the overlap r_i + r_j - |x_i - x_j| of every lane.
