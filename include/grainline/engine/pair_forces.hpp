@@ -357,17 +357,19 @@ class PairForceLoop {
   // and the overlap.
   template <class T>
   struct Staged {
-    BatchGeometry<T, D> g;
-    T n[D], overlap;
+    T n[D], overlap, ri, rj;
   };
   template <bool Periodic, class T>
   GRAINLINE_INLINE static void stage_geometry(const BatchArrays<D, Law>& arrays, const neighbor::ImageShifts<D>& shifts,
                                               std::size_t b, Staged<T>& s) {
-    gather_where4<D, Law, Periodic>(arrays, b, shifts, s.g);
+    BatchGeometry<T, D> g;
+    gather_where4<D, Law, Periodic>(arrays, b, shifts, g);
     contact::LaneContact<T, D> c;
-    normal_and_overlap(s.g, c);
+    normal_and_overlap(g, c);
     for (int a = 0; a < D; ++a) s.n[a] = c.n[a];
     s.overlap = c.overlap;
+    s.ri = g.ri;
+    s.rj = g.rj;
   }
   // The second half: the rest of the gather, the law, the write-back (count contacts).
   template <bool Full, bool Prefetch, class T>
@@ -382,8 +384,8 @@ class PairForceLoop {
     gather_motion4<D, Law>(arrays, b, c);
     law.template kernel<T, D>(c, dt);
     BatchResults<T> res;
-    forces_and_torques(c, s.g.ri, s.g.rj, res);
-    const T rmin = lanes::min(s.g.ri, s.g.rj);
+    forces_and_torques(c, s.ri, s.rj, res);
+    const T rmin = lanes::min(s.ri, s.rj);
     // The overlap guard looks at single contacts only when some lane is past the limit.
     const bool deep = lanes::any(c.overlap > T(frac) * rmin);
     scatter4<D, Law, Full>(arrays, b, count, res.force, res.torque_i, res.torque_j, c.xi, c.overlap, rmin, deep, frac,
