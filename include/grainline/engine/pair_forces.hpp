@@ -353,8 +353,8 @@ class PairForceLoop {
   // The pipelined pass (AVX whole records, no sleep, no ledger): a batch in two halves.
   template <class T, int W, bool Sleep>
   static constexpr bool k_pipelined = k_whole_records<D, Law, T, W> && !Sleep;
-  // What the first half hands to the second: the branch vector, the radii, the normal
-  // and the overlap.
+  // What the first half hands to the second: the unit normal, the overlap and the radii
+  // (the branch vector is not needed after the normal).
   template <class T>
   struct Staged {
     T n[D], overlap, ri, rj;
