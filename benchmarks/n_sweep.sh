@@ -10,7 +10,8 @@
 # prefetch_from_particles out of reach (variant no-prefetch; the table and the chart show
 # the default, the chart the other variant as its own line).
 #   benchmarks/n_sweep.sh [BUILD] [REPEATS]       (default build, 3)
-# Writes docs/performance/n_sweep_<date>.csv; scripts/plot_n_sweep.py charts it.
+# Writes docs/performance/n_sweep_<date>.csv and prints its table; scripts/plot_n_sweep.py
+# (which also prints the table, --table) charts it.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$root/build}
@@ -49,20 +50,4 @@ for r in $(seq 1 "$repeats"); do
     done
   done
 done
-"$py" - "$out" <<'PY'
-import csv, sys
-rows = list(csv.DictReader(open(sys.argv[1])))
-best = {}
-for r in rows:
-    k = (r["label"], r.get("variant", "default"))
-    if k not in best or float(r["particle_steps_per_s"]) > float(best[k]["particle_steps_per_s"]):
-        best[k] = r
-ref = float(best[("1e4", "default")]["particle_steps_per_s"])
-print(f"{'N':>9} {'particle-steps/s':>17} {'vs 1e4 box':>10} {'no prefetch':>12}")
-for k in ("1e3", "1e4", "1e5", "1.7e5", "2.6e5", "1e6"):
-    if (k, "default") in best:
-        v = float(best[(k, "default")]["particle_steps_per_s"])
-        off = best.get((k, "no-prefetch"))
-        off_s = f"{float(off['particle_steps_per_s']):12.3e}" if off else f"{'':>12}"
-        print(f"{best[(k, 'default')]['particles']:>9} {v:17.3e} {v / ref:10.2f} {off_s}")
-PY
+"$py" "$(dirname "$0")/../scripts/plot_n_sweep.py" --table "$out"
