@@ -50,4 +50,4 @@ for r in $(seq 1 "$repeats"); do
     done
   done
 done
-"$py" "$(dirname "$0")/../scripts/plot_n_sweep.py" --table "$out"
+"$py" "$root/scripts/plot_n_sweep.py" --table "$out"
