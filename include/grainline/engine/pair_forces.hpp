@@ -79,9 +79,12 @@ class PairForceLoop {
     for (std::size_t k = 0; k < slot_count_; ++k) f(pair_at(store, slots_[k]));
   }
 
-  /// Whether a pass with these switches adds into Accumulator rows.
+  /// Whether a pass with these switches adds into Accumulator rows (the instantiation run()
+  /// picks for them does).
   static constexpr bool accumulates(const PassSwitches& s) {
-    return k_accumulates<D, Law, lanes::Batch, lanes::k_width, false> && !s.ledger && !s.one_lane && !s.sleep;
+    return instantiation_for(s, []<bool Periodic, bool Ledger, bool Sleep, int W, bool Prefetch>() {
+      return k_accumulates<D, Law, std::conditional_t<W == 1, double, lanes::Batch>, W, Sleep>;
+    });
   }
   /// The rows the drift pass resets for the coming pass (nullptr: it resets f and torque).
   Accumulator* rows_for_drift(std::size_t n, const PassSwitches& s) {
@@ -109,12 +112,25 @@ class PairForceLoop {
   /// One pass, in the instantiation for `s`: each switch gets its own, so the hot loop
   /// carries no test of an option that is off.
   std::size_t run(PairPass<D, Law>& cx, const PassSwitches& s) {
+    return instantiation_for(s, [&]<bool Periodic, bool Ledger, bool Sleep, int W, bool Prefetch>() {
+      return run<Periodic, Ledger, Sleep, W, Prefetch>(cx);
+    });
+  }
+  /// f.operator()<Periodic, Ledger, Sleep, W, Prefetch>() for the switches: the ledger and
+  /// one_lane take one lane a batch, the prefetch applies to the SIMD pass without sleep.
+  template <class F>
+  static constexpr decltype(auto) instantiation_for(const PassSwitches& s, F&& f) {
     constexpr int simd = lanes::k_width;
-    auto with = [&]<bool Periodic>() -> std::size_t {
-      if (s.ledger) return s.sleep ? run<Periodic, true, true, 1>(cx) : run<Periodic, true, false, 1>(cx);
-      if (s.one_lane) return s.sleep ? run<Periodic, false, true, 1>(cx) : run<Periodic, false, false, 1>(cx);
-      if (s.sleep) return run<Periodic, false, true, simd>(cx);
-      return s.prefetch ? run<Periodic, false, false, simd, true>(cx) : run<Periodic, false, false, simd>(cx);
+    auto with = [&]<bool Periodic>() -> decltype(auto) {
+      if (s.ledger)
+        return s.sleep ? f.template operator()<Periodic, true, true, 1, false>()
+                       : f.template operator()<Periodic, true, false, 1, false>();
+      if (s.one_lane)
+        return s.sleep ? f.template operator()<Periodic, false, true, 1, false>()
+                       : f.template operator()<Periodic, false, false, 1, false>();
+      if (s.sleep) return f.template operator()<Periodic, false, true, simd, false>();
+      return s.prefetch ? f.template operator()<Periodic, false, false, simd, true>()
+                        : f.template operator()<Periodic, false, false, simd, false>();
     };
     return s.periodic ? with.template operator()<true>() : with.template operator()<false>();
   }
