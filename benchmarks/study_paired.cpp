@@ -279,8 +279,19 @@ auto make_pile(const deposition::PileConfig& c, double max_overlap, double dt = 
 // Called with the pile at the end of the pour and settle (the analysis study).
 using PileHook = std::function<void(const analysis::ContactNetwork<2>&, double base_top)>;
 
+// One pour of a setting, as the summary row needs it.
+struct PileRun {
+  bool ok = true, settled = false;
+  std::string err;
+  double cpu = 0, sim_time = 0, rest_cpu = NAN;
+  std::uint64_t steps = 0, rebuilds = 0, asleep = 0, poured = 0, removed = 0;
+  analysis::ContactNetwork<2> net;  // the pile at the end of the pour and settle
+  double base_top = 0;
+  std::vector<double> radius_by_id;  // every grain's radius by id as it was poured
+};
+
 template <class Law, class Stepper>
-void run_pile(const Setting& st, int seed, int particles, const std::string& path, const PileHook& hook = {}) {
+PileRun pour_pile(const Setting& st, int seed, int particles) {
   deposition::PileConfig c;
   c.particles = static_cast<std::uint64_t>(particles);
   c.steps_per_collision = st.n;
@@ -299,14 +310,7 @@ void run_pile(const Setting& st, int seed, int particles, const std::string& pat
   // between settings, and its short batches then shift the random stream (measured: no
   // pair of a first trial kept the same radii sequence).
   c.inserter = deposition::InserterKind::batch;
-  std::string err;
-  bool ok = true, settled = false;
-  double cpu = 0, sim_time = 0, rest_cpu = NAN;
-  std::uint64_t steps = 0, rebuilds = 0, asleep = 0;
-  analysis::ContactNetwork<2> net;
-  double base_top = 0;
-  std::vector<double> radius_by_id;
-  std::uint64_t poured = 0, removed = 0;
+  PileRun r;
   try {
     auto dep = make_pile<Law, Stepper>(c, st.max_overlap, st.hertz_dt);
     deposition::PourOptions po;
@@ -317,8 +321,8 @@ void run_pile(const Setting& st, int seed, int particles, const std::string& pat
       const auto& ps = dep.sim.particles();
       for (std::size_t i = 0; i < ps.size(); ++i) {
         const auto id = ps.id[i];
-        if (id >= radius_by_id.size()) radius_by_id.resize(id + 1, 0.0);
-        radius_by_id[id] = ps.radius[i];
+        if (id >= r.radius_by_id.size()) r.radius_by_id.resize(id + 1, 0.0);
+        r.radius_by_id[id] = ps.radius[i];
       }
     };
     const double t0 = cpu_seconds();
@@ -326,89 +330,101 @@ void run_pile(const Setting& st, int seed, int particles, const std::string& pat
     PairedInserter<decltype(dep.inserter)> ins{dep.inserter, bottom,
                                                0.5 * c.sizes.max_diameter() * 1.0001};
     const auto res = deposition::pour_and_settle(dep.sim, ins, po);
-    cpu = cpu_seconds() - t0;
-    steps = res.steps;
-    sim_time = res.sim_time;
-    poured = res.poured;
-    removed = res.removed;
-    settled = res.reason == deposition::StopReason::settled;
-    rebuilds = dep.sim.rebuild_count();
-    net = dep.sim.network();  // the pile at the end of the pour and settle, as for the reference
-    base_top = dep.base_top;
+    r.cpu = cpu_seconds() - t0;
+    r.steps = res.steps;
+    r.sim_time = res.sim_time;
+    r.poured = res.poured;
+    r.removed = res.removed;
+    r.settled = res.reason == deposition::StopReason::settled;
+    r.rebuilds = dep.sim.rebuild_count();
+    r.net = dep.sim.network();  // the pile at the end of the pour and settle, as for the reference
+    r.base_top = dep.base_top;
     if (st.rest_time > 0) {
       const double t1 = cpu_seconds();
       dep.sim.run(static_cast<std::uint64_t>(st.rest_time / dep.sim.dt()));
-      rest_cpu = cpu_seconds() - t1;
-      asleep = dep.sim.asleep_count();
+      r.rest_cpu = cpu_seconds() - t1;
+      r.asleep = dep.sim.asleep_count();
     }
   } catch (const grainline::Error& e) {
-    ok = false;
-    err = e.what();
-    for (auto& ch : err)
+    r.ok = false;
+    r.err = e.what();
+    for (auto& ch : r.err)
       if (ch == ',' || ch == '"' || ch == '\n') ch = ';';
   }
-  std::ostringstream f;  // written whole or not at all (replace_file): a kill loses no summary
+  return r;
+}
+
+// The run's file: k_header and its one row (the observables of the pile, empty if it failed).
+std::string pile_row(const Setting& st, int seed, int particles, const PileRun& r) {
+  std::ostringstream f;
   f << k_header;
   f.precision(10);
-  f << st.name << ',' << seed << ',' << particles << ',' << ok << ',' << err << ',' << settled << ',' << cpu << ','
-    << steps << ',' << sim_time << ',' << poured << ',' << removed << ',';
-  if (!ok) {
+  f << st.name << ',' << seed << ',' << particles << ',' << r.ok << ',' << r.err << ',' << r.settled << ',' << r.cpu
+    << ',' << r.steps << ',' << r.sim_time << ',' << r.poured << ',' << r.removed << ',';
+  if (!r.ok) {
     f << ",,,,,,,,,,,,,,,,,,\n";
-  } else {
-    const double d = k_paper_diameter;
-    const auto shape = analysis::pile_shape(net, base_top);
-    std::size_t bulk = 0;
-    for (std::size_t i = 0; i < net.size(); ++i) bulk += net.role[i] == Role::bulk;
-    double fp = 0;
-    for (std::size_t id = 0; id < radius_by_id.size(); ++id)
-      fp += radius_by_id[id] / d * static_cast<double>(1 + id % 997);
-    // Fabric of the bulk-bulk contact normals.
-    double fxx = 0, fyy = 0, fxy = 0;
-    for (const auto& ct : net.contacts) {
-      if (ct.b < 0 || net.role[ct.a] != Role::bulk || net.role[ct.b] != Role::bulk) continue;
-      const Vec2 n = ct.normal.normalized();
-      fxx += n.x() * n.x(), fyy += n.y() * n.y(), fxy += n.x() * n.y();
-    }
-    const double tr = fxx + fyy;
-    const double aniso = tr > 0 ? 2 * std::sqrt((fxx - fyy) * (fxx - fyy) + 4 * fxy * fxy) / tr : NAN;
-    const double ang = 0.5 * std::atan2(2 * fxy, fxx - fyy) * 180 / k_pi;
-    // Mean outward tilt of R (degrees from the downward vertical, positive away from the
-    // axis) of bulk particles under the slopes: |x| in [0.1, 0.7] R_P, below H_P / 2.
-    const auto R = analysis::contact_vectors(net);
-    double tilt = 0;
-    int nt = 0;
-    for (std::size_t i = 0; i < net.size(); ++i) {
-      if (net.role[i] != Role::bulk || R.r[i].squaredNorm() == 0) continue;
-      const double ax = std::abs(net.position[i].x()), y = net.position[i].y() - base_top;
-      if (ax < 0.1 * shape.radius || ax > 0.7 * shape.radius || y > 0.5 * shape.height) continue;
-      const double out = net.position[i].x() > 0 ? R.r[i].x() : -R.r[i].x();
-      tilt += std::atan2(out, -R.r[i].y()) * 180 / k_pi;
-      ++nt;
-    }
-    const auto rw = analysis::random_walk_exact(net);
-    const auto coords = bench::base_coords(net);
-    analysis::BaseStressOptions<2> bo;
-    bo.axis = analysis::Lateral<2>(0.0);
-    const auto prw =
-        analysis::base_stress_profile(net, std::span<const double>(rw.boundary_load), coords, bo).value;
-    const auto pdem = bench::base_stress(net, coords);
-    std::vector<double> xs;
-    for (double x : coords) xs.push_back(x / d);
-    f << bulk << ',' << fp << ',' << shape.height / d << ',' << shape.radius / d << ',' << shape.angle_deg << ','
-      << shape.core_packing << ',' << shape.coordination << ',' << shape.coordination_non_rattlers << ',' << aniso
-      << ',' << ang << ',' << fyy / (tr > 0 ? tr : 1) << ',' << (nt ? tilt / nt : NAN) << ','
-      << rw.stranded_weight() / rw.source_weight << ',' << join(xs) << ',' << join(pdem) << ',' << join(prw) << ',' << rebuilds << ',';
-    if (st.rest_time > 0) f << rest_cpu << ',' << asleep;
-    else f << ',';
-    f << '\n';
+    return f.str();
   }
-  io::replace_file(path, f.str());
-  if (ok && hook) hook(net, base_top);
+  const auto& net = r.net;
+  const double d = k_paper_diameter;
+  const auto shape = analysis::pile_shape(net, r.base_top);
+  std::size_t bulk = 0;
+  for (std::size_t i = 0; i < net.size(); ++i) bulk += net.role[i] == Role::bulk;
+  double fp = 0;
+  for (std::size_t id = 0; id < r.radius_by_id.size(); ++id)
+    fp += r.radius_by_id[id] / d * static_cast<double>(1 + id % 997);
+  // Fabric of the bulk-bulk contact normals.
+  double fxx = 0, fyy = 0, fxy = 0;
+  for (const auto& ct : net.contacts) {
+    if (ct.b < 0 || net.role[ct.a] != Role::bulk || net.role[ct.b] != Role::bulk) continue;
+    const Vec2 n = ct.normal.normalized();
+    fxx += n.x() * n.x(), fyy += n.y() * n.y(), fxy += n.x() * n.y();
+  }
+  const double tr = fxx + fyy;
+  const double aniso = tr > 0 ? 2 * std::sqrt((fxx - fyy) * (fxx - fyy) + 4 * fxy * fxy) / tr : NAN;
+  const double ang = 0.5 * std::atan2(2 * fxy, fxx - fyy) * 180 / k_pi;
+  // Mean outward tilt of R (degrees from the downward vertical, positive away from the
+  // axis) of bulk particles under the slopes: |x| in [0.1, 0.7] R_P, below H_P / 2.
+  const auto R = analysis::contact_vectors(net);
+  double tilt = 0;
+  int nt = 0;
+  for (std::size_t i = 0; i < net.size(); ++i) {
+    if (net.role[i] != Role::bulk || R.r[i].squaredNorm() == 0) continue;
+    const double ax = std::abs(net.position[i].x()), y = net.position[i].y() - r.base_top;
+    if (ax < 0.1 * shape.radius || ax > 0.7 * shape.radius || y > 0.5 * shape.height) continue;
+    const double out = net.position[i].x() > 0 ? R.r[i].x() : -R.r[i].x();
+    tilt += std::atan2(out, -R.r[i].y()) * 180 / k_pi;
+    ++nt;
+  }
+  const auto rw = analysis::random_walk_exact(net);
+  const auto coords = bench::base_coords(net);
+  analysis::BaseStressOptions<2> bo;
+  bo.axis = analysis::Lateral<2>(0.0);
+  const auto prw = analysis::base_stress_profile(net, std::span<const double>(rw.boundary_load), coords, bo).value;
+  const auto pdem = bench::base_stress(net, coords);
+  std::vector<double> xs;
+  for (double x : coords) xs.push_back(x / d);
+  f << bulk << ',' << fp << ',' << shape.height / d << ',' << shape.radius / d << ',' << shape.angle_deg << ','
+    << shape.core_packing << ',' << shape.coordination << ',' << shape.coordination_non_rattlers << ',' << aniso
+    << ',' << ang << ',' << fyy / (tr > 0 ? tr : 1) << ',' << (nt ? tilt / nt : NAN) << ','
+    << rw.stranded_weight() / rw.source_weight << ',' << join(xs) << ',' << join(pdem) << ',' << join(prw) << ','
+    << r.rebuilds << ',';
+  if (st.rest_time > 0) f << r.rest_cpu << ',' << r.asleep;
+  else f << ',';
+  f << '\n';
+  return f.str();
+}
+
+template <class Law, class Stepper>
+void run_pile(const Setting& st, int seed, int particles, const std::string& path, const PileHook& hook = {}) {
+  const PileRun r = pour_pile<Law, Stepper>(st, seed, particles);
+  io::replace_file(path, pile_row(st, seed, particles, r));  // whole or not at all: a kill loses no summary
+  if (r.ok && hook) hook(r.net, r.base_top);
   std::printf("  %-14s seed %3d: %s cpu %.1f s, steps %llu, rebuilds %llu%s%s\n", st.name.c_str(), seed,
-              ok ? "ok" : "FAILED", cpu, static_cast<unsigned long long>(steps),
-              static_cast<unsigned long long>(rebuilds),
-              st.rest_time > 0 && ok ? (", rest " + std::to_string(rest_cpu) + " s, asleep " + std::to_string(asleep)).c_str() : "",
-              ok ? "" : (" (" + err.substr(0, 160) + ")").c_str());
+              r.ok ? "ok" : "FAILED", r.cpu, static_cast<unsigned long long>(r.steps),
+              static_cast<unsigned long long>(r.rebuilds),
+              st.rest_time > 0 && r.ok ? (", rest " + std::to_string(r.rest_cpu) + " s, asleep " + std::to_string(r.asleep)).c_str() : "",
+              r.ok ? "" : (" (" + r.err.substr(0, 160) + ")").c_str());
   std::fflush(stdout);
 }
 
