@@ -190,7 +190,7 @@ TEST_CASE("checkpoint (untrusted): fewer pair rows than particles only with a re
 }
 
 TEST_CASE("checkpoint (untrusted): an extra reach the search cannot hold is refused") {
-  // The list was made with each grain's extra reach (free flight); one above 2 r_max + skin
+  // The list was made with each grain's extra reach (free flight); one above r_max + skin/2
   // would make the clearances count a pair as listed that the search never listed. Same
   // file and layout as the test above; the extra reaches follow the rebuild positions.
   auto sim = two_grains();

@@ -145,9 +145,10 @@ TEST_CASE_TEMPLATE("free flight: the same trajectory as the skin rule, with fewe
   CHECK(on.particles().x == off.particles().x);
   CHECK(on.particles().v == off.particles().v);
   // The point of it: falling grains trigger most rebuilds under the skin rule. Measured:
-  // in flight 0.12 (2D) and 0.43 (3D; the bed settling meanwhile rebuilds both), overall
-  // 0.13 and 0.44 (2D with the 5^D block and 200 flight steps of before: 0.41 and 0.31;
-  // 0.42 and 0.60 before fast grains got their extra reach); asked: below 0.6 and 0.8.
+  // in flight 0.12 (2D) and 0.14 (3D; the bed settling meanwhile rebuilds both), overall
+  // 0.13 and 0.23 (with reaches for 200 steps of flight and refines within 200: 0.41/0.43
+  // and 0.31/0.44; before fast grains got their extra reach 0.42 and 0.60); asked: below
+  // 0.6 and 0.8.
   const double overall = static_cast<double>(on.rebuild_count()) / static_cast<double>(off.rebuild_count());
   MESSAGE("rebuilds, free flight / skin rule: in flight ", in_flight, ", overall ", overall);
   CHECK(in_flight < 0.6);
@@ -197,8 +198,8 @@ TEST_CASE_TEMPLATE("free flight: a dense stream at 3 m/s misses no contact, the 
   CHECK(checked > 0u);
   CHECK(mismatches == 0u);
   // ... and, with the sort off, the same trajectory as the skin rule with fewer rebuilds.
-  // Measured: 0.12 (2D; 0.24 with the 5^D block and 200 flight steps of before) and 0.27
-  // (3D) of the skin rule's rebuilds; asked: below 0.5.
+  // Measured: 0.13 (2D) and 0.19 (3D) of the skin rule's rebuilds (0.24 and 0.27 with
+  // reaches for 200 steps of flight); asked: below 0.5.
   auto on = stream<D>(true, 0);
   auto off = stream<D>(false, 0);
   on.run(12000);
@@ -211,41 +212,36 @@ TEST_CASE_TEMPLATE("free flight: a dense stream at 3 m/s misses no contact, the 
   CHECK(ratio < 0.5);
 }
 
-TEST_CASE_TEMPLATE("free flight: two fast grains two and three cells apart, head on, meet on time", Dim,
+TEST_CASE_TEMPLATE("free flight: two fast grains two cells apart, head on, meet on time", Dim,
                    std::integral_constant<int, 2>, std::integral_constant<int, 3>) {
   constexpr int D = Dim::value;
-  // r = 0.5 d, +-3 m/s: each grain's extra reach is at its cap (2D: one interaction range,
-  // 1.1 d; 3D: half of one), so the pair is listed (range 3.3 d in 2D, 2.2 d in 3D) though
-  // its cells are two (2 d apart) or, in 2D, three (3 d apart) apart: the rows' 3^D search
-  // does not see it, the far-pair pass (7^D in 2D, 5^D in 3D) must. Missed, the two would
-  // close their gap before the list is rebuilt (checked by dropping the pass, and, for 3 d
-  // in 2D, by searching only 5^D: the clearance, 2.2 d, then ignores a partner 2 d away
-  // that it takes for listed). In 3D the 3 d pair is an unlisted one, checked all the same.
-  for (const double apart : {2.0, 3.0}) {
-    CAPTURE(apart);
-    SimulationOptions<D> o;
-    o.gravity = Vec<D>::Zero();
-    o.sort_every_rebuilds = 0;
-    o.domain = Domain<D>::box(Vec<D>::Constant(-10 * k_d), Vec<D>::Constant(10 * k_d));
-    Simulation<D> sim(contact::HookeHistory(contact::ContactParams::paper_default()), 5e-6, o);
-    Vec<D> x = Vec<D>::Zero(), v = Vec<D>::Zero();
-    x[0] = -0.5 * apart * k_d;
-    v[0] = 3.0;
-    sim.add_particle(x, 0.5 * k_d, Role::bulk, v);
-    sim.add_particle(Vec<D>(-x), 0.5 * k_d, Role::bulk, Vec<D>(-v));
-    // Two grains at rest far away span the grid (cells of 1.1 d from x = -8 d): the movers
-    // sit in cells 6 and 8 (2 d apart) or 5 and 8 (3 d) along x.
-    x[0] = -8 * k_d;
-    sim.add_particle(x, 0.5 * k_d);
-    sim.add_particle(Vec<D>(-x), 0.5 * k_d);
-    std::size_t mismatches = 0, touching = 0;
-    sim.add_observer(1, [&](const Simulation<D>& s) {
-      if (s.contact_count() != brute_force_contacts(s)) ++mismatches;
-      touching += s.contact_count();
-    });
-    sim.run(1000);
-    CHECK(touching > 0u);
-    CHECK(mismatches == 0u);
-    CHECK(sim.particles().v[0][0] < 0.0);  // bounced
-  }
+  // r = 0.5 d, 2 d apart, +-3 m/s: each grain's extra reach is at its cap r_max + skin/2 =
+  // 0.55 d, so the pair is listed (range 2.2 d) though its cells are two apart: the rows'
+  // 3^D search does not see it, the far-pair pass must. Missed, each grain's clearance
+  // would be the 1.1 d horizon and the list rebuilt after ~370 steps, past the contact at
+  // ~330 (checked by dropping the pass: both dimensions fail).
+  SimulationOptions<D> o;
+  o.gravity = Vec<D>::Zero();
+  o.sort_every_rebuilds = 0;
+  o.domain = Domain<D>::box(Vec<D>::Constant(-10 * k_d), Vec<D>::Constant(10 * k_d));
+  Simulation<D> sim(contact::HookeHistory(contact::ContactParams::paper_default()), 5e-6, o);
+  Vec<D> x = Vec<D>::Zero(), v = Vec<D>::Zero();
+  x[0] = -1.0 * k_d;
+  v[0] = 3.0;
+  sim.add_particle(x, 0.5 * k_d, Role::bulk, v);
+  sim.add_particle(Vec<D>(-x), 0.5 * k_d, Role::bulk, Vec<D>(-v));
+  // Two grains at rest far away span the grid (cells of 1.1 d from x = -8 d): the movers
+  // sit in cells 6 and 8 along x.
+  x[0] = -8 * k_d;
+  sim.add_particle(x, 0.5 * k_d);
+  sim.add_particle(Vec<D>(-x), 0.5 * k_d);
+  std::size_t mismatches = 0, touching = 0;
+  sim.add_observer(1, [&](const Simulation<D>& s) {
+    if (s.contact_count() != brute_force_contacts(s)) ++mismatches;
+    touching += s.contact_count();
+  });
+  sim.run(600);
+  CHECK(touching > 0u);
+  CHECK(mismatches == 0u);
+  CHECK(sim.particles().v[0][0] < 0.0);  // bounced
 }

@@ -121,7 +121,7 @@ struct Checkpoint {
       const double cap = n ? decltype(s.allowance_)::extra_cap(s.opt_, s.p_) : 0.0;
       for (const double e : extra_reach)
         require(e >= 0 && e <= cap, "checkpoint '", path, "' is inconsistent: an extra reach of ", e,
-                " m is outside [0, ", cap, " m], the largest the search holds");
+                " m is outside [0, r_max + skin/2]");
       s.refresh_coefficients();
       if (rows == n) s.walls_.find_candidates(s.p_, s.x_build_, s.opt_.skin);
     }

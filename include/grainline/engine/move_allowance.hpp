@@ -4,8 +4,8 @@
 // How far each particle may move before the neighbour list must be rebuilt. The skin rule
 // allows half the skin to everyone. With free flight (SimulationOptions::free_flight) a
 // particle may move half its clearance: the smallest gap to a particle or wall it is not
-// listed with (>= skin by the list's definition) and to a removal bound, capped at the
-// horizon (two interaction ranges 2 r_max + skin in 2D, one in 3D). Exact: an unlisted pair's two clearances are each at
+// listed with (>= skin by the list's definition) and to a removal bound, capped at one
+// interaction range 2 r_max + skin. Exact: an unlisted pair's two clearances are each at
 // most its gap, so the two moves together cannot close it; listed pairs are evaluated every
 // step anyway. Cell list in a domain without periodic axes only (the skin rule elsewhere).
 // A fast grain also gets an extra reach (request()): it is listed with everything within
@@ -30,33 +30,28 @@ class MoveAllowance {
     return o.free_flight && o.neighbor == NeighborMethod::cell_list && !o.domain.any_periodic() && !p.empty();
   }
 
-  /// Cells the search holds beyond a particle's own (neighbor/cell_list.hpp): 3 in 2D, 2 in 3D.
-  static constexpr int k_layers = neighbor::CellList<D>::k_outer_layers;
-  /// How far a clearance is searched: (k_layers - 1) interaction ranges of 2 r_max + skin
-  /// (two in 2D, one in 3D; the search's outer block holds them).
+  /// One interaction range, 2 r_max + skin: how far a clearance is searched.
   static double horizon(const SimulationOptions<D>& o, const ParticleSet<D>& p) {
-    return (k_layers - 1) * (2 * *std::max_element(p.radius.begin(), p.radius.end()) + o.skin);
+    return 2 * *std::max_element(p.radius.begin(), p.radius.end()) + o.skin;
   }
-  /// The largest extra reach, (k_layers - 1) / 2 interaction ranges (2 r_max + skin in 2D,
-  /// r_max + skin/2 in 3D): the search's outer block holds its partners.
+  /// The largest extra reach, r_max + skin/2: the search's 5^D block holds its partners.
   static double extra_cap(const SimulationOptions<D>& o, const ParticleSet<D>& p) {
-    return 0.5 * (k_layers - 1) * (2 * *std::max_element(p.radius.begin(), p.radius.end()) + o.skin);
+    return *std::max_element(p.radius.begin(), p.radius.end()) + 0.5 * o.skin;
   }
 
-  /// Steps of flight at its current speed that a fast grain's extra reach is sized for.
-  /// 2D, 2 000-grain pour (a), seed 1: 10 810 rebuilds at 200 steps with a 5^D block, 7 263
-  /// at 800 with refines up to 2 000 steps, 4 810 with the 7^D block (docs/performance.md);
-  /// 3D keeps 200 (the longer reach cost more than the rebuilds it saved).
-  static constexpr double k_flight_steps = D == 2 ? 800 : 200;
+  /// Steps of flight at its current speed that a fast grain's extra reach is sized for
+  /// (2 000-grain pour (a), seed 1: 800 with the refine below at 2 000 took the rebuilds
+  /// from 10 810 to 7 263; docs/performance.md, "Longer flight").
+  static constexpr double k_flight_steps = 800;
   /// A grain whose bound is the searched block's edge is searched further (refine) when it
-  /// would reach that bound within this many steps at its current speed (in 2D at 200, every
-  /// fast grain left unrefined triggered a rebuild after ~200 steps).
-  static constexpr double k_refine_steps = D == 2 ? 2000 : 200;
+  /// would reach that bound within this many steps at its current speed (at 200, every fast
+  /// grain left unrefined triggered a rebuild after ~200 steps).
+  static constexpr double k_refine_steps = 2000;
 
   /// What the coming cell-list build should fill (nullptr: the skin rule needs nothing),
   /// with each grain's extra reach: a grain that would cross half the skin in fewer than
   /// k_flight_steps steps lists its neighbours up to 2 k_flight_steps |v| dt - skin further
-  /// (at most extra_cap, what the search's outer block holds), so that its clearance, and
+  /// (at most r_max + skin/2, what the search's 5^D block holds), so that its clearance, and
   /// its allowance, cover that many steps of flight beside the grains it falls with.
   Clearances* request(const SimulationOptions<D>& o, const ParticleSet<D>& p, double dt) {
     if (!applies(o, p)) return nullptr;
@@ -90,8 +85,7 @@ class MoveAllowance {
     for (std::size_t i = 0; i < n; ++i) {
       if (p.is_fixed(i) && p.v[i].squaredNorm() == 0) continue;  // never moves
       // Where the searched block, not a neighbour, set the bound, search further, but
-      // only for a grain fast enough to use it (within k_refine_steps of its bound: at 200,
-      // every fast grain left unrefined triggered a rebuild after ~200 steps).
+      // only for a grain fast enough to use it (within k_refine_steps of its bound).
       if (cl.block_limited[i]) {
         if (k_refine_steps * dt * p.v[i].norm() > 0.5 * cl.gap[i]) cells.refine(in, i, cl);
         if (walls.size()) walls.lower_one(p, at, static_cast<std::uint32_t>(i), cl.gap);

@@ -86,13 +86,13 @@ struct SimulationOptions {
   std::size_t prefetch_from_particles = 64000;
 
   /// Grains in free flight (nothing within the skin) may move up to half their clearance
-  /// (the gap to the nearest particle, wall or removal bound, at most two interaction
-  /// ranges) before the list is rebuilt, instead of half the skin. Exact: no contact can be
+  /// (the gap to the nearest particle, wall or removal bound, at most one interaction
+  /// range) before the list is rebuilt, instead of half the skin. Exact: no contact can be
   /// missed (an unlisted pair's two allowances add up to at most its gap); it only cuts the
   /// rebuilds that falling grains trigger. A grain fast enough to cross half the skin in
   /// under 800 steps is also listed with its neighbours up to 1600 |v| dt - skin beyond the
-  /// skin (at most one interaction range 2 r_max + skin), so grains falling side by side
-  /// keep flying: a 2 000-grain pour rebuilds 7.7x less often (docs/performance.md). Cell list in a domain with no periodic axis (the
+  /// skin (at most r_max + skin/2), so grains falling side by side keep flying: a 2 000-grain
+  /// pour rebuilds 5.1x less often (docs/performance.md). Cell list in a domain with no periodic axis (the
   /// k-d tree and periodic domains keep the skin rule). Changes when the list is rebuilt, so
   /// the bits of a run (through the cell sort), not its physics.
   bool free_flight = true;

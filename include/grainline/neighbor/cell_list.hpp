@@ -19,21 +19,15 @@ template <int D>
 class CellList {
  public:
   static constexpr const char* name = "cell-list";
-  /// Cells searched beyond a particle's own on each side for fast grains' far partners and
-  /// for exact clearances: 3 in 2D (extra reach up to one interaction range, clearances up
-  /// to two), 2 in 3D (half a range and one: in 3D the longer reach listed so many more
-  /// pairs that a 1 500-grain pour ran 14 % slower a particle-step, 2026-12-22).
-  static constexpr int k_outer_layers = D == 2 ? 3 : 2;
 
   /// Lower bounds of each particle's surface gap |x_i - x_j| - r_i - r_j to every particle
-  /// it is not listed with (two fixed ones excepted), capped at `horizon` (<= (k_outer_layers
-  /// - 1) interaction ranges of 2 r_max + skin): what free-flight allowances are made of.
-  /// `block_limited` marks the particles whose bound is set by the edge of the searched 3^D
-  /// block, not by a particle: refine() searches their outer block and makes the bound exact.
-  /// `extra` (an input, empty or one per particle, each at most (k_outer_layers - 1) / 2
-  /// interaction ranges) widens the listing of fast grains: a pair is listed within
-  /// r_i + r_j + skin + e_i + e_j, so that a grain falling beside others need not trigger a
-  /// rebuild every few skins' worth of fall.
+  /// it is not listed with (two fixed ones excepted), capped at `horizon` (<= 2 r_max + skin):
+  /// what free-flight allowances are made of. `block_limited` marks the particles whose bound
+  /// is set by the edge of the searched 3^D block, not by a particle: refine() searches
+  /// their 5^D block and makes the bound exact.
+  /// `extra` (an input, empty or one per particle, each at most r_max + skin/2) widens the
+  /// listing of fast grains: a pair is listed within r_i + r_j + skin + e_i + e_j, so that a
+  /// grain falling beside others need not trigger a rebuild every few skins' worth of fall.
   struct Clearances {
     double horizon = 0;
     std::vector<double> extra;
@@ -121,14 +115,9 @@ class CellList {
 
  private:
   static constexpr int k_stencil = D == 2 ? 9 : 27;
-  // The outer block of fast grains' far partners and of exact clearances (7 cells a side
-  // in 2D, 5 in 3D: engine/move_allowance.hpp), and the empty layers the bounded grid needs
-  // around it.
-  static constexpr int k_outer = 2 * k_outer_layers + 1;
-  static constexpr int k_pad = k_outer_layers;
 
-  // No periodic axis: the grid gets k_pad layers of empty cells on every side, so each cell's
-  // 3^D (and outer, for fast grains and clearances) neighbours are the cell's index plus one fixed offset per
+  // No periodic axis: the grid gets two layers of empty cells on every side, so each cell's
+  // 3^D (and 5^D, for clearances) neighbours are the cell's index plus one fixed offset per
   // stencil cell (no bounds tests, no index arithmetic per particle). Rows come out as the
   // general loop's.
   template <bool Clear>
@@ -139,7 +128,7 @@ class CellList {
     auto& dim = padded_dim_;
     std::size_t padded = 1;
     for (int k = 0; k < D; ++k) {
-      dim[k] = static_cast<std::size_t>(ncell_[k]) + 2 * k_pad;
+      dim[k] = static_cast<std::size_t>(ncell_[k]) + 4;
       padded *= dim[k];
     }
     require(padded < (std::size_t{1} << 32), "cell list: ", padded, " cells do not fit 32-bit cell indices");
@@ -151,7 +140,7 @@ class CellList {
       for (int k = 0; k < D; ++k) {
         const double u = (x[i][k] - lo_[k]) * inv_size_[k];
         const int c = u >= 0 ? static_cast<int>(std::min(u, static_cast<double>(ncell_[k] - 1))) : 0;
-        cell += stride * static_cast<std::size_t>(c + k_pad);
+        cell += stride * static_cast<std::size_t>(c + 2);
         stride *= dim[k];
       }
       cell_of_[i] = static_cast<std::uint32_t>(cell);
@@ -218,14 +207,13 @@ class CellList {
   }
 
   // The listed pairs that the 3^D block does not reach (a grain with extra reach and a
-  // partner up to k_outer_layers cells away), as (first, second) sorted: the rows take them
-  // in order. The outer block holds them all: a pair is listed within at most w + e_i + e_j
-  // (w = 2 r_max + skin, at most a cell), each extra is at most (k_outer_layers - 1) w / 2.
-  // A pair of two fast grains is found by both; the lower index keeps it.
+  // partner two cells away), as (first, second) sorted: the rows take them in order. The
+  // 5^D block holds them all: each extra is at most r_max + skin/2 and a cell is at least
+  // 2 r_max + skin wide. A pair of two fast grains is found by both; the lower index keeps it.
   void find_far_pairs(const SearchInput<D>& in) {
     const auto& x = *in.x;
     const auto& e = *in.extra;
-    const auto offset = stencil<k_outer>();
+    const auto offset = stencil<5>();
     far_.clear();
     for (std::size_t i = 0; i < x.size(); ++i) {
       if (e[i] == 0.0) continue;
@@ -245,10 +233,10 @@ class CellList {
     std::sort(far_.begin(), far_.end());
   }
 
-  // Whether stencil<k_outer> cell s is in the central 3^D block.
+  // Whether stencil<5> cell s is in the central 3^D block.
   static bool inner_block(std::size_t s) {
-    for (int k = 0; k < D; ++k, s /= k_outer) {
-      const int off = static_cast<int>(s % k_outer) - k_outer / 2;
+    for (int k = 0; k < D; ++k, s /= 5) {
+      const int off = static_cast<int>(s % 5) - 2;
       if (off < -1 || off > 1) return false;
     }
     return true;
@@ -260,7 +248,7 @@ class CellList {
     double edge = std::numeric_limits<double>::infinity();
     std::size_t c = static_cast<std::size_t>(ci);
     for (int k = 0; k < D; ++k) {
-      const int ck = static_cast<int>(c % padded_dim_[k]) - k_pad;  // real cell coordinate
+      const int ck = static_cast<int>(c % padded_dim_[k]) - 2;  // real cell coordinate
       c /= padded_dim_[k];
       const double size = 1.0 / inv_size_[k];
       if (ck - layers > 0) edge = std::min(edge, x[k] - (lo_[k] + (ck - layers) * size));
@@ -269,11 +257,10 @@ class CellList {
     return edge - 1e-9 / inv_size_[0];  // margin for the rounding of the binning
   }
 
-  // Offsets of the W^D cells centred on a cell of the padded grid (W = 3 or k_outer).
+  // Offsets of the W^D cells centred on a cell of the padded grid (W = 3 or 5).
   template <int W>
-  std::array<std::ptrdiff_t, (D == 2 ? W * W : W * W * W)> stencil() const {
-    static_assert(W % 2 == 1 && W / 2 <= k_pad, "the block must fit the grid's empty layers");
-    std::array<std::ptrdiff_t, (D == 2 ? W * W : W * W * W)> offset{};
+  std::array<std::ptrdiff_t, (W == 3 ? k_stencil : (D == 2 ? 25 : 125))> stencil() const {
+    std::array<std::ptrdiff_t, (W == 3 ? k_stencil : (D == 2 ? 25 : 125))> offset{};
     for (std::size_t s = 0; s < offset.size(); ++s) {
       std::ptrdiff_t off = 0, stride = 1;
       int rem = static_cast<int>(s);
@@ -288,16 +275,14 @@ class CellList {
   }
 
  public:
-  /// Makes particle i's clearance exact up to the horizon: the outer block around it holds
-  /// every particle within (k_outer_layers - 1) w of its surface (w = 2 r_max + skin: a
-  /// centre within 2 r_max + (k_outer_layers - 1) w < k_outer_layers cells), and the
-  /// horizon is no more.
+  /// Makes particle i's clearance exact up to the horizon: the 5^D block around it holds
+  /// every particle within 2 r_max + skin of its surface, and the horizon is no more.
   /// Uses the grid of the last build (same positions; bounded() must be true).
   void refine(const SearchInput<D>& search, std::size_t i, Clearances& cl) const {
     SearchInput<D> in = search;
     if (!cl.extra.empty()) in.extra = &cl.extra;
     const auto& x = *in.x;
-    const auto offset = stencil<k_outer>();
+    const auto offset = stencil<5>();
     const std::uint32_t* start = cell_start_.data();
     const std::ptrdiff_t ci = cell_of_[i];
     double best = cl.horizon;
