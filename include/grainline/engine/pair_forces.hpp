@@ -356,12 +356,9 @@ class PairForceLoop {
     normal_and_overlap(g, c);
     [[maybe_unused]] double u_before = 0;
     if constexpr (Ledger) u_before = law.template tangential_spring_energy<D>(c);
-    law.template kernel<T, D>(c, dt);
     BatchResults<T> res;
-    forces_and_torques(c, g.ri, g.rj, res);
-    const T rmin = lanes::min(g.ri, g.rj);
-    // The overlap guard looks at single contacts only when some lane is past the limit.
-    const bool deep = lanes::any(c.overlap > T(frac) * rmin);
+    T rmin;
+    const bool deep = law_and_forces(law, c, dt, frac, g.ri, g.rj, res, rmin);
     write_back_elementwise<T, W, Sleep>(cx, arrays, b, count, c, res, rmin, deep, frac);
     if constexpr (Ledger) law.template book_dissipation<D>(c, u_before, dt, cx.ledger);
   }
@@ -398,12 +395,9 @@ class PairForceLoop {
     for (int a = 0; a < D; ++a) c.n[a] = s.n[a];
     c.overlap = s.overlap;
     gather_motion4<D, Law>(arrays, b, c);
-    law.template kernel<T, D>(c, dt);
     BatchResults<T> res;
-    forces_and_torques(c, s.ri, s.rj, res);
-    const T rmin = lanes::min(s.ri, s.rj);
-    // The overlap guard looks at single contacts only when some lane is past the limit.
-    const bool deep = lanes::any(c.overlap > T(frac) * rmin);
+    T rmin;
+    const bool deep = law_and_forces(law, c, dt, frac, s.ri, s.rj, res, rmin);
     scatter4<D, Law, Full>(arrays, b, count, res.force, res.torque_i, res.torque_j, c.xi, c.overlap, rmin, deep, frac,
                            [&](double ratio, std::uint32_t i, std::uint32_t j) { cx.overlap.note(ratio, i, j); });
   }
@@ -417,6 +411,18 @@ class PairForceLoop {
     const T rinv = T(1.0) / r;
     for (int a = 0; a < D; ++a) c.n[a] = g.dx[a] * rinv;
     c.overlap = (g.ri + g.rj) - r;
+  }
+
+  // The law on a gathered batch and the force and torques it gives (both passes); rmin the
+  // smaller radius of each lane. True when some lane is past the overlap limit: the guard
+  // then looks at single contacts.
+  template <class T>
+  GRAINLINE_INLINE static bool law_and_forces(const Law& law, contact::LaneContact<T, D>& c, double dt, double frac,
+                                              const T& ri, const T& rj, BatchResults<T>& res, T& rmin) {
+    law.template kernel<T, D>(c, dt);
+    forces_and_torques(c, ri, rj, res);
+    rmin = lanes::min(ri, rj);
+    return lanes::any(c.overlap > T(frac) * rmin);
   }
 
   // The kernel's normal and tangential forces turned into the force on i and the torques.
