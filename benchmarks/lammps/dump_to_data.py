@@ -9,8 +9,8 @@ Usage: dump_to_data.py IN.dump OUT.data
 import sys
 
 
-def main():
-    src, dst = sys.argv[1], sys.argv[2]
+def read_dump(src):
+    """(box [(lo, hi)] x 3, atoms as dicts of the dump's columns) of a one-frame dump."""
     with open(src) as f:
         lines = f.read().splitlines()
     n = int(lines[lines.index("ITEM: NUMBER OF ATOMS") + 1])
@@ -19,7 +19,15 @@ def main():
     h = lines.index(next(l for l in lines if l.startswith("ITEM: ATOMS")))
     cols = lines[h].split()[2:]
     rows = [dict(zip(cols, map(float, l.split()))) for l in lines[h + 1:h + 1 + n]]
-    assert len(rows) == n, f"{src}: {len(rows)} atom lines, header says {n}"
+    if len(rows) != n:
+        sys.exit(f"{src}: {len(rows)} atom lines, the header says {n}")
+    return box, rows
+
+
+def main():
+    src, dst = sys.argv[1], sys.argv[2]
+    box, rows = read_dump(src)
+    n = len(rows)
     for r in rows:
         r.setdefault("type", 1)
     types = max(int(r["type"]) for r in rows)

@@ -7,7 +7,11 @@ Standard library only.
 
 Usage: tile_box3d.py IN.dump T OUT.data
 """
+import os
 import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from dump_to_data import read_dump  # noqa: E402 (beside this file)
 
 
 def main():
@@ -16,19 +20,10 @@ def main():
     src, tile, dst = sys.argv[1], int(sys.argv[2]), sys.argv[3]
     if tile < 1:
         sys.exit(f"tile_box3d.py: T must be >= 1, not {tile}")
-    with open(src) as f:
-        lines = f.read().splitlines()
-    n = int(lines[lines.index("ITEM: NUMBER OF ATOMS") + 1])
-    b = lines.index(next(l for l in lines if l.startswith("ITEM: BOX BOUNDS")))
-    box = [tuple(map(float, lines[b + 1 + k].split()[:2])) for k in range(3)]
-    h = lines.index(next(l for l in lines if l.startswith("ITEM: ATOMS")))
-    cols = lines[h].split()[2:]
+    box, rows = read_dump(src)
     need = {"radius", "x", "y", "z"}
-    if not need <= set(cols):
-        sys.exit(f"tile_box3d.py: {src}: the dump lacks columns {sorted(need - set(cols))}")
-    rows = [dict(zip(cols, map(float, l.split()))) for l in lines[h + 1:h + 1 + n]]
-    if len(rows) != n:
-        sys.exit(f"tile_box3d.py: {src}: {len(rows)} atom lines, the header says {n}")
+    if rows and not need <= set(rows[0]):
+        sys.exit(f"tile_box3d.py: {src}: the dump lacks columns {sorted(need - set(rows[0]))}")
     lx, ly = box[0][1] - box[0][0], box[1][1] - box[1][0]
     atoms, vels = [], []
     k = 0
