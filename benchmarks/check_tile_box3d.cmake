@@ -1,9 +1,11 @@
 # benchmarks/lammps/tile_box3d.py (the data files LAMMPS times in the N sweep) makes the
-# same boxes as `bench_throughput --tile` (what grainline times): an 80-sphere box (5 x 4 x 4, not square: x and y offsets differ) dropped
-# for 30 000 steps (landed, in contact) and dumped, then tiled 2 x 2 both ways and run 100 steps. Both runs must
-# report the same particle count, contact count and position checksum to the last digit:
-# the file keeps every value (%.17g round-trips, the diameter halves exactly) and the
-# copies' order. A wrong offset, order, column or box bound changes the checksum. ~1 s.
+# same boxes as `bench_throughput --tile` (what grainline times): an 80-sphere box (5 x 4 x 4,
+# not square, so the x and y offsets differ) dropped for 30 000 steps (landed, in contact)
+# and dumped, then tiled 2 x 2 both ways and run 100 steps. Both runs must report the same
+# particle count, contact count and position checksum to the last digit: the file keeps
+# every value (%.17g round-trips, the diameter halves exactly) and the copies' order.
+# Tried: the copies' order swapped, the y offset taken from x, or a spin column lost each
+# make it fail. ~1 s.
 #   cmake -DBENCH=... -DPYTHON=... -DSRC=<source root> -DOUT=... -P check_tile_box3d.cmake
 cmake_minimum_required(VERSION 3.25)
 file(REMOVE_RECURSE "${OUT}")
