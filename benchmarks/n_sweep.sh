@@ -7,8 +7,8 @@
 # and y (the same packing, larger; tangential histories start from zero), and 4 x 4 and
 # 5 x 5 between them. Every box is sorted by cell at its first build (--sort-every 1), the
 # order a long run keeps: the copies' own order is faster than any order a box settled
-# whole can have (docs/performance.md, "Cost against N"). Each size is timed --repeats times, interleaved, and the best kept;
-# with AB_PREFETCH=1 each run is paired with one with SimulationOptions::
+# whole can have (docs/performance.md, "Cost against N"). Each size is timed --repeats
+# times, interleaved, and the best kept; with AB_PREFETCH=1 each run is paired with one with SimulationOptions::
 # prefetch_from_particles out of reach (variant no-prefetch; the table and the chart show
 # the default, the chart the other variant as its own line). With LAMMPS=1 LAMMPS times the
 # same boxes too (variant lammps: benchmarks/lammps/in.box3d_settled from a data file of
@@ -46,27 +46,24 @@ if [ "${LAMMPS:-0}" = 1 ]; then
   command -v lmp > /dev/null || { echo "n_sweep.sh: LAMMPS=1 but no lmp (GRAINLINE_WITH_LAMMPS=1 scripts/install-deps.sh)" >&2; exit 2; }
   variants+=(lammps)
 fi
-lammps_time() {  # name tile steps -> "particles steps seconds"
+lammps_time() {  # name tile steps -> "particles steps seconds particle-steps/s" of the timed run
   local data="$work/$1_t$2.data"
   [ -f "$data" ] || "$py" "$root/benchmarks/lammps/tile_box3d.py" "$work/$1_settled.dump" "$2" "$data"
   (cd "$work" && lmp -in "$root/benchmarks/lammps/in.box3d_settled" -var data "$data" -var steps "$3" \
      -log "$work/log.$1_t$2" -screen none > /dev/null)
-  "$py" - "$work/log.$1_t$2" << 'PY'
-import re, sys
-m = re.findall(r"Loop time of ([\d.eE+-]+) on \d+ procs for (\d+) steps with (\d+) atoms", open(sys.argv[1]).read())
-if not m:
-    sys.exit(f"n_sweep.sh: no Loop time in {sys.argv[1]}")
-t, s, n = m[-1]
-print(n, s, t)
-PY
+  # (the side-by-side's reader of the log's "Loop time" lines)
+  "$py" -c "import sys; sys.path.insert(0, '$root/benchmarks')
+from lammps_side_by_side import lammps_loop_times
+loops = lammps_loop_times('$work/log.$1_t$2') or sys.exit('n_sweep.sh: no Loop time in $work/log.$1_t$2')
+t, s, n = loops[-1]
+print(n, s, t, f'{n * s / t:.4e}')"
 }
 for r in $(seq 1 "$repeats"); do
   for c in "${cases[@]}"; do
     set -- $c
     for v in "${variants[@]}"; do
       if [ "$v" = lammps ]; then
-        read -r n steps secs <<< "$(lammps_time "$2" "$3" "$4")"
-        ps=$("$py" -c "print(f'{$n * $steps / $secs:.4e}')")
+        read -r n steps secs ps <<< "$(lammps_time "$2" "$3" "$4")"
         rebuilds= contacts=
       else
         extra=()

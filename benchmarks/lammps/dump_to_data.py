@@ -10,7 +10,8 @@ import sys
 
 
 def read_dump(src):
-    """(box [(lo, hi)] x 3, atoms as dicts of the dump's columns) of a one-frame dump."""
+    """(box [(lo, hi)] x 3, atoms as dicts of the dump's columns, type 1 where the dump has
+    no type column) of a one-frame dump."""
     with open(src) as f:
         lines = f.read().splitlines()
     n = int(lines[lines.index("ITEM: NUMBER OF ATOMS") + 1])
@@ -21,6 +22,8 @@ def read_dump(src):
     rows = [dict(zip(cols, map(float, l.split()))) for l in lines[h + 1:h + 1 + n]]
     if len(rows) != n:
         sys.exit(f"{src}: {len(rows)} atom lines, the header says {n}")
+    for r in rows:
+        r.setdefault("type", 1)
     return box, rows
 
 
@@ -28,8 +31,6 @@ def main():
     src, dst = sys.argv[1], sys.argv[2]
     box, rows = read_dump(src)
     n = len(rows)
-    for r in rows:
-        r.setdefault("type", 1)
     types = max(int(r["type"]) for r in rows)
     with open(dst, "w") as f:
         f.write(f"state from {src}\n\n{n} atoms\n{types} atom types\n\n")

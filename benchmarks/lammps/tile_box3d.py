@@ -31,12 +31,12 @@ def main():
         for iy in range(tile):
             for r in rows:
                 k += 1
-                atoms.append(f"{k} {int(r.get('type', 1))} {2 * r['radius']:.17g} 2500 {r['x'] + ix * lx:.17g} "
+                atoms.append(f"{k} {int(r['type'])} {2 * r['radius']:.17g} 2500 {r['x'] + ix * lx:.17g} "
                              f"{r['y'] + iy * ly:.17g} {r['z']:.17g}\n")
                 vels.append(f"{k} {r.get('vx', 0):.17g} {r.get('vy', 0):.17g} {r.get('vz', 0):.17g} "
                             f"{r.get('omegax', 0):.17g} {r.get('omegay', 0):.17g} {r.get('omegaz', 0):.17g}\n")
+    types = max((int(r["type"]) for r in rows), default=1)
     with open(dst, "w") as f:
-        types = max((int(r.get("type", 1)) for r in rows), default=1)
         f.write(f"{src} tiled {tile} x {tile}\n\n{k} atoms\n{types} atom types\n\n")
         f.write(f"{box[0][0]:.17g} {box[0][0] + tile * lx:.17g} xlo xhi\n")
         f.write(f"{box[1][0]:.17g} {box[1][0] + tile * ly:.17g} ylo yhi\n")
