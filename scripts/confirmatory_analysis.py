@@ -312,6 +312,57 @@ def test_folders(data, proto):
     return [f for f in glob.glob(os.path.join(data, proto + "-n*")) if not f.endswith("-n%d" % grains)]
 
 
+# ---------------------------------------------------------------- which data: the refusal (shared with
+# plot_confirmatory.py and confirmatory_secondary.py)
+
+def refuse_before_registered_n(data, protocols):
+    """Stop unless every study folder has its registered n of files. Counted, not opened:
+    an incomplete folder is refused before a single summary of it is read."""
+    short = []
+    for proto in protocols:
+        folder = study_folder(data, proto)
+        have = len(glob.glob(os.path.join(folder, "k*.txt")))
+        if have < REGISTERED_N[proto]:
+            short.append("%s %d of %d" % (os.path.basename(folder), have, REGISTERED_N[proto]))
+    if short:
+        raise SummaryError(
+            "refusing the study's folders before every protocol has its registered n (%s): the registration "
+            "makes no interim looks (docs/confirmatory.md, 'How it is run and analysed'); progress is tracked by "
+            "counts only. Use --test-data on test pours of other sizes." % "; ".join(short))
+
+
+def load_ensembles(data, test):
+    """{protocol: ok realizations} for every protocol drawn.
+
+    The study: all seven protocols, each with its registered n (the analysis's check and
+    constants). --test-data: the one folder of each protocol at a size other than the
+    study's (a protocol without one is left out), never the study's own folders."""
+    protocols = PILES + SILOS
+    if not test:
+        refuse_before_registered_n(data, protocols)
+    ensembles = {}
+    for proto in protocols:
+        if test:
+            folders = test_folders(data, proto)
+            if not folders:
+                continue
+            if len(folders) > 1:
+                raise SummaryError("--test-data: more than one %s test folder in %s: %s" %
+                                   (proto, data, ", ".join(sorted(os.path.basename(f) for f in folders))))
+            folder = folders[0]
+        else:
+            folder = study_folder(data, proto)
+        # The analysis's own reading: the first n ok in order of k, failures skipped; it
+        # refuses again (outside --test-data) if failures leave fewer than n.
+        ok, _ = realizations(folder, REGISTERED_N[proto], test)
+        if len(ok) < 2:
+            raise SummaryError("%s: %d ok realizations; a standard error needs 2" % (folder, len(ok)))
+        ensembles[proto] = ok
+    if not ensembles:
+        raise SummaryError("--test-data: no folder other than the study's (e.g. P1-n300) in %s" % data)
+    return ensembles
+
+
 def analyse(data, test):
     ensembles, failures = {}, {}
     for proto in PILES + SILOS:

@@ -16,6 +16,16 @@ import csv
 import math
 
 
+def ring_dip(xs, vals, inner=3.0, ring=(8.0, 18.0)):
+    """1 - <sigma>(|x| <= inner) / <sigma>(ring[0] <= |x| <= ring[1]) of one realization's
+    profile (vals at positions xs, relative to the axis); ValueError if either set is empty."""
+    c = [v for x, v in zip(xs, vals) if abs(x) <= inner]
+    s = [v for x, v in zip(xs, vals) if ring[0] <= abs(x) <= ring[1]]
+    if not c or not s or sum(s) == 0:
+        raise ValueError("no base positions in the centre |x| <= %g or the ring %g..%g d_p" % (inner, *ring))
+    return 1 - (sum(c) / len(c)) / (sum(s) / len(s))
+
+
 def ring_dips(path, inner=3.0, ring=(8.0, 18.0)):
     """{method: (mean dip, standard error, realizations)} for one base_stress_realizations.csv."""
     with open(path) as f:
@@ -23,12 +33,11 @@ def ring_dips(path, inner=3.0, ring=(8.0, 18.0)):
     xs = [float(v) for v in rows[0][2:]]
     per = {}
     for r in rows[1:]:
-        vals = [float(v) for v in r[2:]]
-        c = [v for x, v in zip(xs, vals) if abs(x) <= inner]
-        s = [v for x, v in zip(xs, vals) if ring[0] <= abs(x) <= ring[1]]
-        if not c or not s or sum(s) == 0:
-            raise SystemExit(f"{path}: no base positions in the centre or the ring")
-        per.setdefault(r[1], []).append(1 - (sum(c) / len(c)) / (sum(s) / len(s)))
+        try:
+            d = ring_dip(xs, [float(v) for v in r[2:]], inner, ring)
+        except ValueError as e:
+            raise SystemExit(f"{path}: {e}")
+        per.setdefault(r[1], []).append(d)
     out = {}
     for method, d in per.items():
         n = len(d)

@@ -23,7 +23,6 @@ has its registered n (no interim looks); --test-data reads only folders of other
 and stamps TEST DATA on every figure (and in the PNG's metadata).
 """
 import argparse
-import glob
 import math
 import os
 import sys
@@ -41,62 +40,13 @@ except ModuleNotFoundError as e:
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import confirmatory_analysis as ca  # noqa: E402 (the registered definitions)
+import confirmatory_secondary as cs  # noqa: E402 (the asymmetry, the common depths)
 
 ROOT = ca.ROOT
 STUDY_FIGURES = os.path.join(ROOT, "docs", "confirmatory-figures")
 TEST_STAMP = "TEST DATA (not the study)"
 LOAD_STYLE = {"dem": ("k", "DEM"), "rw": ("tab:red", "exact RW")}
 SILO_COLOURS = {"S1": "tab:blue", "S2": "tab:orange", "S3": "tab:green"}
-
-
-# ---------------------------------------------------------------- which data: the refusal
-
-def refuse_before_registered_n(data, protocols):
-    """Stop unless every study folder has its registered n of files. Counted, not opened:
-    an incomplete folder is refused before a single summary of it is read."""
-    short = []
-    for proto in protocols:
-        folder = ca.study_folder(data, proto)
-        have = len(glob.glob(os.path.join(folder, "k*.txt")))
-        if have < ca.REGISTERED_N[proto]:
-            short.append("%s %d of %d" % (os.path.basename(folder), have, ca.REGISTERED_N[proto]))
-    if short:
-        raise ca.SummaryError(
-            "refusing the study's folders before every protocol has its registered n (%s): the registration "
-            "makes no interim looks (docs/confirmatory.md, 'How it is run and analysed'); progress is tracked by "
-            "counts only. Use --test-data on test pours of other sizes." % "; ".join(short))
-
-
-def load(data, test):
-    """{protocol: ok realizations} for every protocol drawn.
-
-    The study: all seven protocols, each with its registered n (the analysis's check and
-    constants). --test-data: the one folder of each protocol at a size other than the
-    study's (a protocol without one is left out), never the study's own folders."""
-    protocols = ca.PILES + ca.SILOS
-    if not test:
-        refuse_before_registered_n(data, protocols)
-    ensembles = {}
-    for proto in protocols:
-        if test:
-            folders = ca.test_folders(data, proto)
-            if not folders:
-                continue
-            if len(folders) > 1:
-                raise ca.SummaryError("--test-data: more than one %s test folder in %s: %s" %
-                                      (proto, data, ", ".join(sorted(os.path.basename(f) for f in folders))))
-            folder = folders[0]
-        else:
-            folder = ca.study_folder(data, proto)
-        # The analysis's own reading: the first n ok in order of k, failures skipped; it
-        # refuses again (outside --test-data) if failures leave fewer than n.
-        ok, _ = ca.realizations(folder, ca.REGISTERED_N[proto], test)
-        if len(ok) < 2:
-            raise ca.SummaryError("%s: %d ok realizations; a standard error needs 2" % (folder, len(ok)))
-        ensembles[proto] = ok
-    if not ensembles:
-        raise ca.SummaryError("--test-data: no folder other than the study's (e.g. P1-n300) in %s" % data)
-    return ensembles
 
 
 # ---------------------------------------------------------------- the numbers drawn
@@ -111,20 +61,6 @@ def mean_and_se(rows):
     """Column means of a realizations x points array and their standard errors (SD / sqrt n)."""
     a = np.asarray(rows, dtype=float)
     return a.mean(axis=0), a.std(axis=0, ddof=1) / math.sqrt(a.shape[0])
-
-
-def asymmetry(coords, rows, radius):
-    """Left-right asymmetry of the smoothed profile: the mean of sigma(x) - sigma(-x) over the
-    shoulder band's x > 0 (-x: the coordinate nearest it), per realization; returns the
-    ensemble mean and its SE over realizations (nan, nan for an empty band)."""
-    c = np.asarray(coords, dtype=float)
-    right = [k for k in ca.shoulder_band(coords, radius) if c[k] > 0]
-    if not right:
-        return math.nan, math.nan
-    mirror = [int(np.argmin(np.abs(c + c[k]))) for k in right]
-    a = np.asarray(rows, dtype=float)
-    per_pile = (a[:, right] - a[:, mirror]).mean(axis=1)
-    return float(per_pile.mean()), float(per_pile.std(ddof=1) / math.sqrt(len(per_pile)))
 
 
 def pile_stress_data(piles):
@@ -143,7 +79,7 @@ def pile_stress_data(piles):
     for load in ("dem", "rw"):
         m, se = mean_and_se(smooth[load])
         out[load] = dict(mean=m, se=se, raw=mean_and_se(raw[load])[0],
-                         asymmetry=asymmetry(coords, smooth[load], radius))
+                         asymmetry=cs.asymmetry(coords, smooth[load], radius))
     return out
 
 
@@ -163,22 +99,14 @@ def pile_shape_data(piles):
 
 def silo_depth_data(silos):
     """Mean normal force per contact / T_W against depth, DEM and RW, with SEs. Only the
-    depths where every silo of the ensemble has a finite value (the common depth range), so
-    the mean never changes its members along the curve."""
-    columns = {"dem": "mean_fn_over_TW", "rw": "mean_rw_over_TW"}
-    per_silo = []
-    for _, t in silos:
-        d = t["depth"]
-        per_silo.append({round(z, 6): {k: d[c][i] for k, c in columns.items() if c in d}
-                         for i, z in enumerate(d["depth_over_dp"])})
-    common = sorted(z for z in per_silo[0]
-                    if all(z in s and all(math.isfinite(v) for v in s[z].values()) for s in per_silo))
+    depths where every silo of the ensemble has a finite value (the common depth range,
+    cs.depth_rows), so the mean never changes its members along the curve."""
+    common, rows = cs.depth_rows(silos)
     out = dict(depth=np.asarray(common), n=len(silos), grains=grains_of(silos),
                description=silos[0][0].get("protocol_description", ""))
-    for k in columns:
-        if common and all(k in s[common[0]] for s in per_silo):
-            m, se = mean_and_se([[s[z][k] for z in common] for s in per_silo])
-            out[k] = dict(mean=m, se=se)
+    for k, r in rows.items():
+        m, se = mean_and_se(r)
+        out[k] = dict(mean=m, se=se)
     return out
 
 
@@ -328,7 +256,7 @@ def main():
     if a.test_data and (a.out is None or os.path.abspath(a.out) == os.path.abspath(STUDY_FIGURES)):
         sys.exit("plot_confirmatory.py: --test-data needs its own --out (never docs/confirmatory-figures)")
     try:
-        ensembles = load(a.data, a.test_data)
+        ensembles = ca.load_ensembles(a.data, a.test_data)
         printed = figures(ensembles, a.out or STUDY_FIGURES, a.test_data)
     except (ca.SummaryError, KeyError, ValueError, OSError) as e:
         sys.exit("plot_confirmatory.py: %s" % e)

@@ -107,6 +107,10 @@ find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_test(NAME scripts/confirmatory_analysis_known_answers
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_confirmatory_analysis.py)
+  # Its secondary measures (scripts/confirmatory_secondary.py): the earlier dips, D_RW - D_DEM,
+  # the asymmetry, the Janssen fits with their jackknife, against closed forms.
+  add_test(NAME scripts/confirmatory_secondary_known_answers
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_confirmatory_secondary.py)
 endif()
 
 # Its figures (scripts/plot_confirmatory.py) on synthetic summaries: the drawn curves, bands
