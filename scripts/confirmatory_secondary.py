@@ -125,7 +125,7 @@ def pile_measures(piles):
         stat = lambda idx, load=load: peak_over_centre(coords, column_means([prof[load][i] for i in idx]))
         out.append(("peak over centre, %s" % load.upper(),) + jackknife(n, stat) + (n,))
     for load in LOADS:
-        out.append(("centre |x| <= 3 vs ring 8-18 d_p, %s" % load.upper(),) +
+        out.append(("centre (within 3 d_p of the axis) vs ring 8-18 d_p, %s" % load.upper(),) +
                    mean_se([ring_dip(coords, row) for row in prof[load]]))
     for load in LOADS:
         out.append(("left-right asymmetry, %s (sigma d_p / T_W)" % load.upper(),) +
@@ -256,12 +256,11 @@ def silo_measures(silos):
     out = [("J (the registration's screening)", m, se, n)]
     fits, z = janssen_fits(silos)
     for load, (f, lam_se, s_inf_se) in fits.items():
-        bound = ", at the search bound" if f["at_bound"] else ""
-        span = " over %d bins to %.1f d_p%s" % (f["points"], z[-1], bound)
-        out.append(("Janssen lambda / d_p, %s [fit: +- %.3g]%s" % (load.upper(), f["lam_err"], span),
-                    f["lam"], lam_se, n))
-        out.append(("Janssen sigma_inf (mean F_n / T_W), %s [fit: +- %.3g]" % (load.upper(), f["s_inf_err"]),
-                    f["s_inf"], s_inf_se, n))
+        span = "%d bins to %.1f d_p%s" % (f["points"], z[-1], ", at the search bound" if f["at_bound"] else "")
+        out.append(("Janssen lambda / d_p, %s" % load.upper(), f["lam"], lam_se, n,
+                    "fit's own SE %.3g; %s" % (f["lam_err"], span)))
+        out.append(("Janssen sigma_inf (mean F_n / T_W), %s" % load.upper(), f["s_inf"], s_inf_se, n,
+                    "fit's own SE %.3g" % f["s_inf_err"]))
     out.append(("fill height / d_p",) + mean_se([float(f["fill_height_over_dp"]) for f, _ in silos]))
     return out
 
@@ -269,12 +268,12 @@ def silo_measures(silos):
 # ---------------------------------------------------------------- report
 
 def measures(ensembles):
-    """[(protocol, measure, value, se, n)] for every protocol in `ensembles`."""
+    """[(protocol, measure, value, se, n, note)] for every protocol in `ensembles`."""
     rows = []
     for proto in ca.PILES + ca.SILOS:
         if proto in ensembles:
             table = pile_measures if proto in ca.PILES else silo_measures
-            rows += [(proto,) + r for r in table(ensembles[proto])]
+            rows += [(proto,) + r + ("",) * (5 - len(r)) for r in table(ensembles[proto])]
     return rows
 
 
@@ -286,19 +285,21 @@ def main():
     a = ap.parse_args()
     try:
         rows = measures(ca.load_ensembles(a.data, a.test_data))
-    except (ca.SummaryError, KeyError, ValueError, OSError) as e:
+    except KeyError as e:
+        sys.exit("confirmatory_secondary: a summary lacks the field or table %s" % e)
+    except (ca.SummaryError, ValueError, OSError) as e:
         sys.exit("confirmatory_secondary: %s" % e)
     tag = "TEST DATA (not the study) " if a.test_data else ""
     if a.markdown:
-        print("| protocol | secondary measure (decides nothing) | value | SE | n |")
-        print("|---|---|---|---|---|")
-    for proto, what, value, se, n in rows:
+        print("| protocol | secondary measure (decides nothing) | value | SE | n | note |")
+        print("|---|---|---|---|---|---|")
+    for proto, what, value, se, n, note in rows:
         err = "" if not math.isfinite(se) else "%.4g" % se
         if a.markdown:
-            print("| %s | %s | %.4g | %s | %d |" % (proto, what, value, err, n))
+            print("| %s | %s | %.4g | %s | %d | %s |" % (proto, what, value, err, n, note))
         else:
-            print("%s%s  SECONDARY  %-62s  %+.4g%s  n = %d" % (tag, proto, what, value,
-                                                              " +- " + err if err else "", n))
+            print("%s%s  SECONDARY  %-48s  %+.4g%s  n = %d%s" % (tag, proto, what, value, " +- " + err if err else "",
+                                                               n, "  (" + note + ")" if note else ""))
 
 
 if __name__ == "__main__":

@@ -155,7 +155,7 @@ class Piles(unittest.TestCase):
             self.assertAlmostEqual(value, closed_peak(coeffs), delta=TOL)
             self.assertAlmostEqual(err, jackknife(coeffs, closed_peak), delta=TOL)
             self.assertGreater(value, 1e-4)  # the profiles dip: the peak is off the centre
-            value, err, _ = by_name(rows, "centre |x| <= 3 vs ring 8-18 d_p, " + load)
+            value, err, _ = by_name(rows, "centre (within 3 d_p of the axis) vs ring 8-18 d_p, " + load)
             per = [closed_ring(*c) for c in coeffs]
             self.assertAlmostEqual(value, mean(per), delta=TOL)
             self.assertAlmostEqual(err, se(per), delta=TOL)
