@@ -364,6 +364,8 @@ def load_ensembles(data, test):
 
 
 def analyse(data, test):
+    if not test:
+        refuse_before_registered_n(data, PILES + SILOS)  # counted before any file is opened
     ensembles, failures = {}, {}
     for proto in PILES + SILOS:
         if test:

@@ -31,6 +31,9 @@ silos, each of S1-S3
                              errors: jackknife over silos (the fit's own covariance errors,
                              which take the bins as independent, in brackets)
   fill height                mean and SE over silos
+every protocol
+  cost                       grains poured, CPU s (and core-hours in all), simulated s and
+                             steps to rest per realization; the commits that poured them
 
 The contact-angle distribution, listed among the secondary measures, is not in the summaries
 (format 1 records no contacts), so this study cannot report it.
@@ -265,6 +268,27 @@ def silo_measures(silos):
     return out
 
 
+# ---------------------------------------------------------------- cost and provenance
+
+def cost_measures(ensemble):
+    """What a realization of the protocol cost and which engine poured it (the results'
+    'size, cost' columns): grains, CPU s, simulated time and steps to rest, the commits."""
+    f = [fields for fields, _ in ensemble]
+    num = lambda key: [float(x.get(key, "nan")) for x in f]  # noqa: E731
+    cpu = mean_se(num("cpu_s"))
+    commits = {}
+    for x in f:
+        c = x.get("grainline_commit", "unknown")[:7]
+        commits[c] = commits.get(c, 0) + 1
+    return [("grains poured per realization",) + mean_se(num("poured")),
+            ("CPU s per realization", cpu[0], cpu[1], cpu[2],
+             "%.2f core-hours in all" % (sum(v for v in num("cpu_s") if math.isfinite(v)) / 3600)),
+            ("simulated s to rest",) + mean_se(num("simulated_s")),
+            ("time steps to rest",) + mean_se(num("steps")),
+            ("grainline commits that poured them", len(commits), math.nan, len(f),
+             ", ".join("%s x%d" % kv for kv in sorted(commits.items())))]
+
+
 # ---------------------------------------------------------------- report
 
 def measures(ensembles):
@@ -273,7 +297,8 @@ def measures(ensembles):
     for proto in ca.PILES + ca.SILOS:
         if proto in ensembles:
             table = pile_measures if proto in ca.PILES else silo_measures
-            rows += [(proto,) + r + ("",) * (5 - len(r)) for r in table(ensembles[proto])]
+            for r in table(ensembles[proto]) + cost_measures(ensembles[proto]):
+                rows.append((proto,) + r + ("",) * (5 - len(r)))
     return rows
 
 

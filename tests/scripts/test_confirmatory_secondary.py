@@ -180,6 +180,23 @@ class Piles(unittest.TestCase):
             self.assertEqual(n, 4)
         self.assertEqual(by_name(rows, "core packing fraction")[2], 0)  # not in these files: counted as absent
 
+    def test_cost_and_provenance(self):
+        cpu, commits = [400.0, 450.0, 430.0], ["283d104de0", "283d104de0", "b7e7fac9e3"]
+        with tempfile.TemporaryDirectory() as root:
+            for k in range(3):
+                pile(os.path.join(root, "k%06d.txt" % k), k, (0.112, 0), (0.12, 0),
+                     dict(cpu_s=cpu[k], poured=6000, steps=1e6 + k, grainline_commit=commits[k]))
+            piles = [ca.read_summary(os.path.join(root, "k%06d.txt" % k)) for k in range(3)]
+        rows = cs.cost_measures(piles)
+        value, err, n, note = by_name(rows, "CPU s per realization")
+        self.assertEqual((value, n, note), (mean(cpu), 3, "%.2f core-hours in all" % (sum(cpu) / 3600)))
+        self.assertAlmostEqual(err, se(cpu), delta=TOL)
+        self.assertEqual(by_name(rows, "grains poured per realization")[:3], (6000.0, 0.0, 3))
+        self.assertEqual(by_name(rows, "time steps to rest")[0], 1e6 + 1)
+        self.assertEqual(by_name(rows, "simulated s to rest")[2], 0)  # absent: not counted
+        value, _, n, note = by_name(rows, "grainline commits that poured them")
+        self.assertEqual((value, n, note), (2, 3, "283d104 x2, b7e7fac x1"))
+
 
 class Silos(unittest.TestCase):
     def fits(self, cs_, fills, cut):

@@ -89,7 +89,7 @@ def silo(path, k, lam, bins=48, nan_bin=None):
         f = math.nan if i == nan_bin else janssen(z, lam)
         depth.append((z, 10, f, 0.5 * f, 0, 0))
     write(path, dict(k=k, status="ok", T_W_N=TW, com_x_over_dp=0, particles_requested=60,
-                     protocol_description="synthetic silo"),
+                     protocol_description="synthetic silo", fill_height_over_dp=5 * bins, depth_bin_over_dp=5),
           {"depth": (["depth_over_dp", "contacts", "mean_fn_over_TW", "mean_rw_over_TW", "wall_load_dem_over_TW",
                       "wall_load_rw_over_TW"], depth)})
 
@@ -272,6 +272,30 @@ class Refusal(unittest.TestCase):
             r = run("--data", root, "--test-data", "--out", os.path.join(root, "figs"))
             self.assertNotEqual(r.returncode, 0)
             self.assertIn("no folder other than the study's", r.stderr)
+
+    def test_the_report_writes_tables_and_figures_or_nothing(self):
+        report = os.path.join(HERE, "..", "..", "scripts", "confirmatory_report.sh")
+        env = dict(os.environ, PYTHON=sys.executable)
+        with tempfile.TemporaryDirectory() as root:
+            study(root)
+            out = os.path.join(root, "report")
+            r = subprocess.run([report, "--data", root, "--out", out], capture_output=True, text=True, env=env)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            with open(os.path.join(out, "tables.md")) as f:
+                tables = f.read()
+            for what in ("| F1 ", "| F6 ", "| P4 | D, RW |", "| S3 | Janssen lambda / d_p, DEM |",
+                         "| S1 | CPU s per realization |"):
+                self.assertIn(what, tables)
+            self.assertNotIn("TEST DATA", tables)
+            self.assertEqual(sorted(os.listdir(out)), sorted(list(PNGS) + ["tables.md"]))
+        with tempfile.TemporaryDirectory() as root:
+            study(root)
+            os.remove(os.path.join(root, "S2-n4946", "k000031.txt"))
+            out = os.path.join(root, "report")
+            r = subprocess.run([report, "--data", root, "--out", out], capture_output=True, text=True, env=env)
+            self.assertNotEqual(r.returncode, 0)
+            self.assertIn("S2-n4946 31 of 32", r.stderr)
+            self.assertFalse(os.path.exists(out))
 
     def test_missing_matplotlib_is_named(self):
         code = ("import runpy, sys; sys.modules['matplotlib'] = None; sys.argv = ['plot_confirmatory.py']; "
