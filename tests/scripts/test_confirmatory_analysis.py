@@ -22,23 +22,13 @@ import unittest
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCRIPT = os.path.join(HERE, "..", "..", "scripts", "confirmatory_analysis.py")
 sys.path.insert(0, os.path.dirname(SCRIPT))
+sys.path.insert(0, HERE)
+from summary_fixtures import write, jackknife  # noqa: E402
 import confirmatory_analysis as ca  # noqa: E402
 
 COM = 0.3
 TW = 2.0
 A = 1.0
-
-
-def write(path, fields, tables):
-    with open(path, "w") as f:
-        f.write("format=1\n")
-        for k, v in fields.items():
-            f.write("%s=%s\n" % (k, v))
-        for name, (cols, rows) in tables.items():
-            f.write("table=%s rows=%d\n%s\n" % (name, len(rows), ",".join(cols)))
-            for r in rows:
-                f.write(",".join("%.17g" % v for v in r) + "\n")
-        f.write("end=1\n")
 
 
 def pile(path, k, b, status="ok"):
@@ -80,13 +70,6 @@ def closed_j(lam):
     s0 = sum(z * janssen(z, lam) for z in pts) / sum(z * z for z in pts)
     f = 0.5 * (janssen(157.5, lam) + janssen(162.5, lam))
     return 1 - f / (160 * s0)
-
-
-def jackknife(values, stat):
-    n = len(values)
-    loo = [stat(values[:i] + values[i + 1:]) for i in range(n)]
-    m = sum(loo) / n
-    return math.sqrt((n - 1) / n * sum((v - m) ** 2 for v in loo))
 
 
 class KnownAnswers(unittest.TestCase):

@@ -30,23 +30,13 @@ import unittest
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCRIPT = os.path.join(HERE, "..", "..", "scripts", "confirmatory_secondary.py")
 sys.path.insert(0, os.path.dirname(SCRIPT))
+sys.path.insert(0, HERE)
+from summary_fixtures import write, mean, se, jackknife  # noqa: E402
 import confirmatory_analysis as ca  # noqa: E402
 import confirmatory_secondary as cs  # noqa: E402
 
 COM, TW, A, C = 0.3, 2.0, 2000.0, 5e-4
 TOL = 1e-10
-
-
-def write(path, fields, tables):
-    with open(path, "w") as f:
-        f.write("format=1\n")
-        for k, v in fields.items():
-            f.write("%s=%s\n" % (k, v))
-        for name, (cols, rows) in tables.items():
-            f.write("table=%s rows=%d\n%s\n" % (name, len(rows), ",".join(cols)))
-            for r in rows:
-                f.write(",".join("%.17g" % v for v in r) + "\n")
-        f.write("end=1\n")
 
 
 def s_raw(u, b, e):
@@ -81,22 +71,6 @@ def silo(path, k, c, fill, lam_dem=45.0, lam_rw=30.0, s=0.8, cut=None):
     write(path, dict(k=k, status="ok", T_W_N=TW, com_x_over_dp=0, fill_height_over_dp=fill, depth_bin_over_dp=5),
           {"depth": (["depth_over_dp", "contacts", "mean_fn_over_TW", "mean_rw_over_TW", "wall_load_dem_over_TW",
                       "wall_load_rw_over_TW"], depth)})
-
-
-def mean(v):
-    return sum(v) / len(v)
-
-
-def se(v):
-    m = mean(v)
-    return math.sqrt(sum((x - m) ** 2 for x in v) / (len(v) - 1) / len(v))
-
-
-def jackknife(values, stat):
-    n = len(values)
-    loo = [stat(values[:i] + values[i + 1:]) for i in range(n)]
-    m = mean(loo)
-    return math.sqrt((n - 1) / n * sum((v - m) ** 2 for v in loo))
 
 
 INTERIOR = range(-37, 38)

@@ -40,6 +40,8 @@ import unittest
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCRIPT = os.path.join(HERE, "..", "..", "scripts", "plot_confirmatory.py")
 sys.path.insert(0, os.path.dirname(SCRIPT))
+sys.path.insert(0, HERE)
+from summary_fixtures import write, mean, se  # noqa: E402
 import plot_confirmatory as pc  # noqa: E402
 import confirmatory_analysis as ca  # noqa: E402
 
@@ -47,18 +49,6 @@ A = 1.0
 TW = 2.0
 TOL = 1e-12
 PNGS = ("piles_base_stress.png", "piles_shape.png", "silos_depth.png")
-
-
-def write(path, fields, tables):
-    with open(path, "w") as f:
-        f.write("format=1\n")
-        for k, v in fields.items():
-            f.write("%s=%s\n" % (k, v))
-        for name, (cols, rows) in tables.items():
-            f.write("table=%s rows=%d\n%s\n" % (name, len(rows), ",".join(cols)))
-            for r in rows:
-                f.write(",".join("%.17g" % v for v in r) + "\n")
-        f.write("end=1\n")
 
 
 def stress(u, b, e):
@@ -105,15 +95,6 @@ def piles_in(d, bs, es=None, com=0.3):
     for k, (b, e) in enumerate(zip(bs, es)):
         pile(os.path.join(d, "k%06d.txt" % k), k, b, e, com)
     return [ca.read_summary(os.path.join(d, "k%06d.txt" % k)) for k in range(len(bs))]
-
-
-def mean(v):
-    return sum(v) / len(v)
-
-
-def se(v):
-    m = mean(v)
-    return math.sqrt(sum((x - m) ** 2 for x in v) / (len(v) - 1) / len(v))
 
 
 def run(*args):
