@@ -234,17 +234,23 @@ def dip(coords, rows, radius):
     return 1.0 - mean[centre] / shoulder
 
 
+def jackknife(n, stat):
+    """stat(all n indices) and its jackknife standard error over the leave-one-out index
+    lists (nan for n < 2)."""
+    full = stat(list(range(n)))
+    if n < 2:
+        return full, float("nan")
+    loo = [stat([j for j in range(n) if j != i]) for i in range(n)]
+    m = sum(loo) / n
+    return full, math.sqrt((n - 1) / n * sum((v - m) ** 2 for v in loo))
+
+
 def dip_statistic(piles, load):
-    """D of an ensemble and its jackknife standard error."""
+    """D of an ensemble and its jackknife standard error (R_P recomputed without each pile)."""
     coords, prof = pile_profiles(piles)
     rows = prof[load]
-    n = len(rows)
-    d = dip(coords, rows, mean_radius(piles))
-    if n < 2:
-        return d, float("nan")
-    loo = [dip(coords, rows[:i] + rows[i + 1:], mean_radius(piles[:i] + piles[i + 1:])) for i in range(n)]
-    m = sum(loo) / n
-    return d, math.sqrt((n - 1) / n * sum((v - m) ** 2 for v in loo))
+    return jackknife(len(rows), lambda idx: dip(coords, [rows[i] for i in idx],
+                                                mean_radius([piles[i] for i in idx])))
 
 
 # ---------------------------------------------------------------- silos: screening J

@@ -68,16 +68,6 @@ def mean_se(values):
     return m, se, n
 
 
-def jackknife(n, stat):
-    """stat(all n indices) and its jackknife standard error over leave-one-out index lists."""
-    full = stat(list(range(n)))
-    if n < 2:
-        return full, math.nan
-    loo = [stat([j for j in range(n) if j != i]) for i in range(n)]
-    m = sum(loo) / n
-    return full, math.sqrt((n - 1) / n * sum((v - m) ** 2 for v in loo))
-
-
 def column_means(rows):
     return [sum(col) / len(rows) for col in zip(*rows)]
 
@@ -110,7 +100,7 @@ def pile_measures(piles):
     radius = ca.mean_radius(piles)
     radii = {}
 
-    def radius_of(idx):  # R_P of a leave-one-out ensemble, shared by every D below
+    def radius_of(idx):  # R_P of a leave-one-out ensemble, shared by both loads' D
         key = tuple(idx)
         if key not in radii:
             radii[key] = ca.mean_radius([piles[i] for i in idx])
@@ -120,13 +110,13 @@ def pile_measures(piles):
         return lambda idx: ca.dip(coords, [prof[load][i] for i in idx], radius_of(idx))
 
     out = []
-    for load in LOADS:
-        out.append(("D, %s" % load.upper(),) + jackknife(n, dip_of(load)) + (n,))
-    out.append(("D_RW - D_DEM (same piles)",) + jackknife(n, lambda idx: dip_of("rw")(idx) - dip_of("dem")(idx))
+    for load in LOADS:  # the registration's D, as F1-F5 compute it
+        out.append(("D, %s" % load.upper(),) + ca.dip_statistic(piles, load) + (n,))
+    out.append(("D_RW - D_DEM (same piles)",) + ca.jackknife(n, lambda idx: dip_of("rw")(idx) - dip_of("dem")(idx))
                + (n,))
     for load in LOADS:
         stat = lambda idx, load=load: peak_over_centre(coords, column_means([prof[load][i] for i in idx]))
-        out.append(("peak over centre, %s" % load.upper(),) + jackknife(n, stat) + (n,))
+        out.append(("peak over centre, %s" % load.upper(),) + ca.jackknife(n, stat) + (n,))
     for load in LOADS:
         out.append(("centre (within 3 d_p of the axis) vs ring 8-18 d_p, %s" % load.upper(),) +
                    mean_se([ring_dip(coords, row) for row in prof[load]]))
@@ -234,10 +224,7 @@ def janssen_fits(silos):
     for load, r in rows.items():
         def fit(idx, r=r):
             sub = [[r[i][k] for k in keep] for i in idx]
-            cols = list(zip(*sub))
-            m = [sum(c) / len(c) for c in cols]
-            se = [math.sqrt(sum((v - mk) ** 2 for v in c) / (len(c) - 1) / len(c)) if len(c) > 1 else math.nan
-                  for c, mk in zip(cols, m)]
+            m, se, _ = zip(*(mean_se(c) for c in zip(*sub)))
             weighted = all(math.isfinite(e) and e > 0 for e in se)  # as SiloEnsemble::summary
             return fit_janssen(z, m, se if weighted else None)
         fits = {}  # each leave-one-out fit once, for both of its numbers
@@ -247,8 +234,8 @@ def janssen_fits(silos):
             if key not in fits:
                 fits[key] = fit(idx)
             return fits[key][what]
-        lam_se = jackknife(len(silos), lambda idx: fitted(idx, "lam"))[1]
-        s_inf_se = jackknife(len(silos), lambda idx: fitted(idx, "s_inf"))[1]
+        lam_se = ca.jackknife(len(silos), lambda idx: fitted(idx, "lam"))[1]
+        s_inf_se = ca.jackknife(len(silos), lambda idx: fitted(idx, "s_inf"))[1]
         out[load] = (fits[tuple(range(len(silos)))], lam_se, s_inf_se)
     return out, z
 
